@@ -85,8 +85,8 @@ def main() -> int:
     rec_wall = float("nan")
     try:
         from app import __version__
-        from app.runtime.recorder import SessionMeta, SessionRecorder
-        from app.runtime.recording_sink import RecorderSink
+        from app.recording.recorder import SessionMeta, SessionRecorder
+        from app.recording.sink import RecorderSink
         from app.runtime.session import now_iso
 
         with tempfile.TemporaryDirectory() as tmp:

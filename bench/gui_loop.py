@@ -124,7 +124,7 @@ def _floor_loop(seconds: float, cpu: int, keep_awake: bool, out_path: str) -> No
     import gc
     from array import array
 
-    from app.runtime.realtime import CoreKeeper, RealTimeClock, apply_realtime_priority
+    from app.runtime.control.realtime import CoreKeeper, RealTimeClock, apply_realtime_priority
 
     pr = apply_realtime_priority(cpu=cpu)
     keeper = None
@@ -197,13 +197,13 @@ def main() -> int:
 
     from app.core.params import Fit
     from app.protocol.spec import Plan
-    from app.runtime.control_api import ControlConfig
-    from app.runtime.control_client import ProcessControl
-    from app.runtime.control_process import TRIAL_WALL0
+    from app.recording.session_file import read_session, read_trial
+    from app.runtime.control.api import ControlConfig
+    from app.runtime.control.client import ProcessControl
+    from app.runtime.control.process import TRIAL_WALL0
     from app.runtime.dryrun import walking_spec
-    from app.runtime.session_file import read_session, read_trial
+    from app.runtime.setup import ResolvedSession, SessionSetup
     from app.ui.main import build_gui
-    from app.ui.session_setup import ResolvedSession, SessionSetup
 
     app = QApplication.instance() or QApplication(["gui_loop"])
     meter = FrameMeter()

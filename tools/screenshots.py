@@ -34,11 +34,11 @@ def main(argv: list[str] | None = None) -> int:
     from PySide6.QtCore import QElapsedTimer
     from PySide6.QtWidgets import QApplication
 
-    from app.runtime.control_api import ControlConfig
-    from app.runtime.control_client import ProcessControl
-    from app.ui.inprocess import InProcessControl
+    from app.runtime.control.api import ControlConfig
+    from app.runtime.control.client import ProcessControl
+    from app.runtime.control.inprocess import InProcessControl
+    from app.runtime.setup import SessionSetup, resolve
     from app.ui.main import build_gui
-    from app.ui.session_setup import SessionSetup, resolve
 
     app = QApplication.instance() or QApplication([])
     with tempfile.TemporaryDirectory() as tmp:

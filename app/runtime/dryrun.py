@@ -45,11 +45,10 @@ def sine_spec(amplitude_deg: float = 15.0, frequency_hz: float = 0.5, duration_s
 def simulate(spec: TrialSpec, seed: int = 0, fit: Fit | None = None, sim_params=None,
              sink=None) -> tuple[MemorySink, TrialResult, object]:
     """Run `spec` on a fresh simulated rig; returns (the sink with every row, the result, the backend)."""
-    from app.devices.sim.backend import SimBackend
+    from app.devices.factory import make_backend
 
     fit = fit or Fit()
-    kwargs = {"params": sim_params} if sim_params is not None else {}
-    backend = SimBackend(seed=seed, device=spec.device, fit=fit, **kwargs)
+    backend = make_backend("sim", seed=seed, device=spec.device, fit=fit, sim_params=sim_params)
     sink = sink or MemorySink()
     backend.open()
     try:

@@ -14,93 +14,71 @@ import time
 from pathlib import Path
 
 from app import __version__
-from app.core.params import Fit, ParameterError
+from app.core.params import Fit
 from app.protocol.spec import Plan
 from app.runtime.clock import make_clock
 from app.runtime.console import ConsoleProgress
 from app.runtime.session import now_iso, run_session, select_trials
+from app.runtime.setup import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_SIGINT,
+    EXIT_TRIAL_FAILED,
+    BadInput,
+    SessionSetup,
+    resolve,
+)
 from app.runtime.stream import Fanout
 from app.runtime.trial import StopRequest
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_TRIAL_FAILED, EXIT_SIGINT = 0, 2, 3, 130
 
-
-class BadInput(Exception):
-    """A problem the user fixes; printed as one message, exit 2."""
-
-
-def make_fit(args: argparse.Namespace, base: Fit | None = None) -> Fit:
-    base = base or Fit()
-    try:
-        return Fit(toe_offset_deg=base.toe_offset_deg if args.toe_offset_deg is None else args.toe_offset_deg,
-                   height_m=base.height_m if args.height_m is None else args.height_m,
-                   wrist_side=base.wrist_side if args.wrist_side is None else args.wrist_side)
-    except ParameterError as err:
-        raise BadInput(f"fit: {err}") from None
-
-
-def load_checked(path: str) -> Plan:
-    from app.protocol.loader import ProtocolError, load_plan
+def _backend(name: str, seed: int, plan: Plan, fit: Fit):
+    from app.devices.factory import UnknownBackend, make_backend
 
     try:
-        return load_plan(path)
-    except ProtocolError as err:
-        raise BadInput("\n".join(err.messages)) from None
-
-
-def make_backend(name: str, seed: int, plan: Plan, fit: Fit):
-    if name != "sim":
-        raise BadInput(f"--backend {name!r}: only the simulated rig 'sim' is available")
-    from app.devices.sim.backend import SimBackend
-
-    device = plan.trials[0].device if plan.trials else None
-    return SimBackend(seed=seed, device=device, fit=fit) if device else SimBackend(seed=seed, fit=fit)
+        return make_backend(name, seed=seed, device=plan.trials[0].device if plan.trials else None, fit=fit)
+    except UnknownBackend as err:
+        raise BadInput(f"--backend: {err}") from None
 
 
 def prepare(args: argparse.Namespace):
-    """Plan, trial indices, recorder, fit and seed, from a protocol or from `--resume FILE`."""
-    from app.runtime.recorder import SessionMeta, SessionRecorder
-    from app.runtime.session_file import SessionFileError, read_session, resume_point
+    """Plan, trial indices, recorder, fit and seed, from a protocol or from `--resume FILE` (the rules
+    are the GUI's: `app.runtime.setup.resolve`)."""
+    from app.recording.recorder import RecorderError, SessionMeta, SessionRecorder
+    from app.recording.session_file import SessionFileError
 
-    if args.resume:
-        try:
-            info = read_session(args.resume)
-        except SessionFileError as err:
-            raise BadInput(f"--resume: {err}") from None
-        attrs = info.attrs
-        proto_path = args.protocol or str(attrs["protocol_path"])
-        plan = load_checked(proto_path)
-        if plan.yaml_text != str(attrs["protocol_yaml"]):
-            raise BadInput(f"--resume: {proto_path} changed since the session started; restore it "
-                           "(the original text is in the file's 'protocol_yaml' attribute) or start a new session")
-        start = resume_point(info, [s.key for s in plan.trials])
-        if start >= len(plan.trials):
-            raise BadInput(f"--resume: every trial of {args.resume} is already completed")
-        fit = make_fit(args, Fit(float(attrs["fit_toe_offset_deg"]), float(attrs["fit_height_m"]),
-                                 str(attrs["wrist_side"])))
-        recorder = SessionRecorder.open_existing(args.resume, fsync=args.speed != "max")
-        return plan, list(range(start, len(plan.trials))), recorder, fit, int(attrs["seed"]), str(attrs["participant"])
-    if not args.protocol:
+    if not args.resume and not args.protocol:
         raise BadInput("give a PROTOCOL file to run, or --resume FILE")
-    plan = load_checked(args.protocol)
+    setup = SessionSetup(participant=args.participant, protocol_path=args.protocol or "", out_dir=args.out,
+                         toe_offset_deg=args.toe_offset_deg, height_m=args.height_m, wrist_side=args.wrist_side,
+                         resume_path=args.resume or "", backend=args.backend, seed=args.seed)
     try:
-        indices = select_trials(plan, args.only)
-    except ValueError as err:
-        raise BadInput(str(err)) from None
-    fit = make_fit(args)
-    try:
-        fit.validate_against(plan.trials[0].device)
-    except ParameterError as err:
-        raise BadInput(f"fit: {err}") from None
-    meta = SessionMeta(participant=args.participant, protocol_name=plan.name, protocol_path=args.protocol,
-                       protocol_yaml=plan.yaml_text, software_version=__version__, start_time=now_iso(),
-                       backend=args.backend, seed=args.seed, fit_toe_offset_deg=fit.toe_offset_deg,
-                       fit_height_m=fit.height_m, wrist_side=fit.wrist_side, realtime_priority="virtual")
-    Path(args.out).mkdir(parents=True, exist_ok=True)
+        session = resolve(setup)
+    except BadInput as err:
+        raise BadInput(f"--resume: {str(err).removeprefix('resume: ')}" if args.resume else str(err)) from None
+    plan, fit = session.plan, session.fit
     # fsync protects against power loss; a kill -9 is survived either way (the page cache outlives the
     # process), so the as-fast-as-possible dry runs skip it
-    recorder = SessionRecorder.create(args.out, meta, fsync=args.speed != "max")
-    return plan, indices, recorder, fit, args.seed, args.participant
+    fsync = args.speed != "max"
+    try:
+        if session.resuming:
+            recorder = SessionRecorder.open_existing(args.resume, fsync=fsync)
+            return (plan, list(range(session.start_index, len(plan.trials))), recorder, fit, session.seed,
+                    session.participant)
+        try:
+            indices = select_trials(plan, args.only)
+        except ValueError as err:
+            raise BadInput(str(err)) from None
+        meta = SessionMeta(participant=session.participant, protocol_name=plan.name,
+                           protocol_path=args.protocol, protocol_yaml=plan.yaml_text, software_version=__version__,
+                           start_time=now_iso(), backend=args.backend, seed=args.seed,
+                           fit_toe_offset_deg=fit.toe_offset_deg, fit_height_m=fit.height_m,
+                           wrist_side=fit.wrist_side, realtime_priority="virtual")
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        recorder = SessionRecorder.create(args.out, meta, fsync=fsync)
+    except (RecorderError, SessionFileError) as err:
+        raise BadInput(str(err)) from None
+    return plan, indices, recorder, fit, args.seed, session.participant
 
 
 def speed_summary(simulated_s: float, wall_s: float, cpu_s: float) -> str:
@@ -118,7 +96,7 @@ def run_command(args: argparse.Namespace) -> int:
     try:
         clock = make_clock(args.speed)
         plan, indices, recorder, fit, seed, participant = prepare(args)
-        backend = make_backend(args.backend, seed, plan, fit)
+        backend = _backend(args.backend, seed, plan, fit)
     except (BadInput, ValueError) as err:
         print(f"teleop run: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -134,7 +112,7 @@ def run_command(args: argparse.Namespace) -> int:
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     total_s = sum(plan.trials[i].duration_s for i in indices)
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]
-    from app.runtime.recording_sink import RecorderSink
+    from app.recording.sink import RecorderSink
 
     sink = Fanout([RecorderSink(recorder), *subs])
     wall0, cpu0 = time.monotonic(), time.process_time()

@@ -2,7 +2,7 @@
 
 Running a plan emits records that every consumer subscribes to — the recorder, the console progress,
 the GUI — plus one telemetry row per tick (a flat tuple in `ROW_FIELDS` order, see
-`app/runtime/recorder.py`). Records are small frozen dataclasses; rows are plain tuples for speed.
+`app/recording/recorder.py`). Records are small frozen dataclasses; rows are plain tuples for speed.
 """
 
 from __future__ import annotations

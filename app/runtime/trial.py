@@ -20,8 +20,8 @@ from app.core.params import Fit
 from app.devices.backend import Backend
 from app.protocol.interp import periodic_interp
 from app.protocol.spec import TableTrajectory, TrialSpec
+from app.recording.records import ROW_FIELDS  # noqa: F401 - the row's column order, re-exported
 from app.runtime.gc_pause import collector_paused
-from app.runtime.records import ROW_FIELDS  # noqa: F401 - the row's column order, re-exported
 from app.runtime.stream import HeelStrike, IlcOn, Progress, Safety, Subscriber, TrialEnd, TrialStart
 
 _NAN = float("nan")

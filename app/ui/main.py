@@ -5,7 +5,7 @@
     teleop gui --backend sim --autostart --speed 20 --protocol protocols/demo.yaml --participant P00
     teleop gui --resume sessions/P03_demo_20250101-101500.h5
 
-The control loop runs in its own process (`app.runtime.control_client.ProcessControl`, DESIGN.md §3);
+The control loop runs in its own process (`app.runtime.control.client.ProcessControl`, DESIGN.md §3);
 the GUI records its stream into the same session file `teleop run` writes. `--autostart` runs every
 trial without clicks and exits 0 when all completed, 3 at the first trial that did not. Ctrl+C or
 SIGTERM aborts a running trial (its end is recorded), closes the file and exits 130.
@@ -19,9 +19,17 @@ import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from app.runtime.control_api import ControlConfig, ControlLink, Quit
-from app.runtime.headless import EXIT_BAD_INPUT, EXIT_OK, EXIT_SIGINT, BadInput
-from app.ui.session_setup import ResolvedSession, open_recorder, resolve, setup_from_args
+from app.runtime.control.api import ControlConfig, ControlLink, Quit
+from app.runtime.setup import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_SIGINT,
+    BadInput,
+    ResolvedSession,
+    open_recorder,
+    resolve,
+    setup_from_args,
+)
 
 if TYPE_CHECKING:  # Qt is imported only when a window is built
     from app.ui.experimenter import ExperimenterWindow
@@ -31,12 +39,12 @@ if TYPE_CHECKING:  # Qt is imported only when a window is built
 
 def make_link(session: ResolvedSession, kind: str = "auto") -> ControlLink:
     """The control process link (`process`), the in-process stand-in (`inprocess`), or `auto`: the
-    process when `app.runtime.control_client` is available, else the stand-in (with a warning)."""
+    process when `app.runtime.control.client` is available, else the stand-in (with a warning)."""
     config = ControlConfig(backend=session.setup.backend, seed=session.seed, fit=session.fit,
                            speed=session.setup.speed)
     if kind in ("auto", "process"):
         try:
-            from app.runtime.control_client import ProcessControl
+            from app.runtime.control.client import ProcessControl
         except ImportError as err:
             if kind == "process":
                 raise BadInput(f"the control process is not available ({err})") from None
@@ -46,7 +54,7 @@ def make_link(session: ResolvedSession, kind: str = "auto") -> ControlLink:
             return ProcessControl(config, device=session.plan.trials[0].device)
     if kind not in ("auto", "process", "inprocess"):
         raise BadInput(f"control link {kind!r}: use process, inprocess or auto")
-    from app.ui.inprocess import InProcessControl
+    from app.runtime.control.inprocess import InProcessControl
 
     return InProcessControl(config, device=session.plan.trials[0].device)
 

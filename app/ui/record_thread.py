@@ -16,7 +16,7 @@ import threading
 
 import numpy as np
 
-from app.runtime.recording_sink import RecorderSink
+from app.recording.sink import RecorderSink
 from app.runtime.stream import Record
 
 _STOP = object()

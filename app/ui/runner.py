@@ -18,15 +18,15 @@ import time
 import numpy as np
 from PySide6.QtCore import QObject, QTimer, Signal
 
-from app.runtime.control_api import Abort, ControlLink, EStop, Quit, StartTrial
-from app.runtime.recorder import SessionRecorder
-from app.runtime.recording_sink import RecorderSink
+from app.recording.recorder import SessionRecorder
+from app.recording.sink import RecorderSink
+from app.runtime.control.api import Abort, ControlLink, EStop, Quit, StartTrial
 from app.runtime.session import now_iso
+from app.runtime.setup import ResolvedSession
 from app.runtime.stream import Record, SessionEnd, SessionStart, TrialEnd
 from app.ui.live_status import LiveTrial
 from app.ui.record_thread import RecorderThread
 from app.ui.session_model import COMPLETED, INTERRUPTED, SessionModel
-from app.ui.session_setup import ResolvedSession
 
 EXIT_OK, EXIT_TRIAL_FAILED = 0, 3
 QUIT_REASON = "the experimenter quit the session during the trial"

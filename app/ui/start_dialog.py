@@ -30,8 +30,7 @@ from PySide6.QtWidgets import (
 
 from app.core.params import Fit
 from app.protocol.loader import ProtocolError, describe_plan, load_plan
-from app.runtime.headless import BadInput
-from app.ui.session_setup import ResolvedSession, SessionSetup, resolve
+from app.runtime.setup import BadInput, ResolvedSession, SessionSetup, resolve
 
 
 def _with_browse(edit: QLineEdit, on_browse) -> QWidget:

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from app.protocol.spec import SineTrajectory, TrialSpec
-from app.runtime.control_api import Abort, ControlConfig, EStop, StartTrial
-from app.runtime.control_client import ControlProcessError, ProcessControl, feed
-from app.runtime.control_process import EXIT_GUI_LOST
+from app.runtime.control.api import Abort, ControlConfig, EStop, StartTrial
+from app.runtime.control.client import ControlProcessError, ProcessControl, feed
+from app.runtime.control.process import EXIT_GUI_LOST
+from app.runtime.control.ring import TelemetryRing
 from app.runtime.memory import MemorySink
-from app.runtime.ring import TelemetryRing
 from app.runtime.stream import Progress, Safety, TrialEnd, TrialStart
 from app.runtime.trial import ROW_FIELDS
 
@@ -240,7 +240,7 @@ def test_a_trial_the_loop_cannot_run_ends_interrupted_with_the_error(link_factor
 
 
 def test_the_gui_threads_leave_the_loops_core(monkeypatch):
-    from app.runtime import control_client
+    from app.runtime.control import client as control_client
 
     calls = []
     monkeypatch.setattr(control_client.os, "sched_getaffinity", lambda pid: {0, 1})

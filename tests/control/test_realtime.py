@@ -5,8 +5,8 @@ import time
 
 import pytest
 
-from app.runtime import realtime
-from app.runtime.realtime import RealTimeClock, apply_realtime_priority
+from app.runtime.control import realtime
+from app.runtime.control.realtime import RealTimeClock, apply_realtime_priority
 
 
 class FakeTime:

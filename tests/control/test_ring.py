@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.runtime.ring import TelemetryRing, capacity_for
+from app.runtime.control.ring import TelemetryRing, capacity_for
 
 
 def _row(n: int, width: int = 4) -> tuple:

@@ -14,9 +14,9 @@ import h5py
 import numpy as np
 import pytest
 
-from app.runtime.recorder import SessionRecorder
-from app.runtime.records import COLUMN_OFFSETS, COLUMNS, TrialAttrs
-from app.runtime.session_file import read_session, read_trial, resume_point
+from app.recording.recorder import SessionRecorder
+from app.recording.records import COLUMN_OFFSETS, COLUMNS, TrialAttrs
+from app.recording.session_file import read_session, read_trial, resume_point
 
 ROOT = Path(__file__).resolve().parents[2]
 N_FLOATS = 30  # the float scalars but time_s and late_s: 28 before the five bools, 2 benchtop ones at the end
@@ -26,8 +26,8 @@ N_FLOATS = 30  # the float scalars but time_s and late_s: 28 before the five boo
 # Scalar k of row i is i*0.001 + k; the bools encode i; an event every 100 rows.
 WRITER = """
 import sys
-from app.runtime.recorder import SessionRecorder
-from app.runtime.records import SessionMeta, TrialAttrs
+from app.recording.recorder import SessionRecorder
+from app.recording.records import SessionMeta, TrialAttrs
 out = sys.argv[1]
 now = [0.0]
 rec = SessionRecorder.create(out, SessionMeta(participant="P01", protocol_name="crash", seed=7), clock=lambda: now[0])

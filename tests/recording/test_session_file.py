@@ -10,9 +10,9 @@ from pathlib import Path
 import h5py
 import pytest
 
-from app.runtime.recorder import SessionRecorder
-from app.runtime.records import SessionMeta, TrialAttrs
-from app.runtime.session_file import (
+from app.recording.recorder import SessionRecorder
+from app.recording.records import SessionMeta, TrialAttrs
+from app.recording.session_file import (
     SessionFileError,
     SessionInfo,
     TrialInfo,

@@ -33,10 +33,10 @@ def run_args(**over) -> argparse.Namespace:
 def open_gui(qtbot, tmp_path):
     """`open_gui(speed=..., autostart=..., resume=..., link=...)` → a running `Gui` (in-process rig by
     default). Every session opened is finished (file closed) and its windows closed at teardown."""
-    from app.runtime.control_api import ControlConfig
-    from app.ui.inprocess import InProcessControl
+    from app.runtime.control.api import ControlConfig
+    from app.runtime.control.inprocess import InProcessControl
+    from app.runtime.setup import SessionSetup, resolve
     from app.ui.main import build_gui
-    from app.ui.session_setup import SessionSetup, resolve
 
     made = []
 

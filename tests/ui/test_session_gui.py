@@ -10,7 +10,7 @@ import numpy as np
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QApplication
 
-from app.runtime.session_file import read_session
+from app.recording.session_file import read_session
 from app.ui import dialogs
 from app.ui.runner import QUIT_REASON
 
@@ -184,8 +184,8 @@ def test_control_process_death_shows_a_banner_and_marks_the_trial_interrupted(op
 
 def test_killing_the_control_process_shows_the_banner_and_the_file_says_interrupted(open_gui, qtbot):
     from app.core.params import Fit
-    from app.runtime.control_api import ControlConfig
-    from app.runtime.control_client import ProcessControl
+    from app.runtime.control.api import ControlConfig
+    from app.runtime.control.client import ProcessControl
 
     link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=4.0))
     gui = open_gui(speed=4.0, link=link)
@@ -203,7 +203,7 @@ def test_killing_the_control_process_shows_the_banner_and_the_file_says_interrup
 
 
 def test_a_failing_recording_is_shown_and_aborts_the_trial(open_gui, qtbot, monkeypatch):
-    from app.runtime.recorder import RecorderError, TrialWriter
+    from app.recording.recorder import RecorderError, TrialWriter
 
     real_append = TrialWriter.append
 

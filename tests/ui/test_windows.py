@@ -7,11 +7,11 @@ import pytest
 
 from app.protocol.loader import ProtocolError, load_plan
 from app.runtime.headless import run_command
+from app.runtime.setup import SessionSetup
 from app.runtime.trial import ROW_FIELDS
 from app.ui import theme
 from app.ui.live_buffer import COL
 from app.ui.participant import ParticipantWindow, y_range
-from app.ui.session_setup import SessionSetup
 from app.ui.start_dialog import StartDialog
 from tests.ui.conftest import SHORT, run_args
 

@@ -6,7 +6,7 @@ import dataclasses
 import json
 
 from app.protocol.spec import TrialSpec
-from app.runtime.recorder import SessionRecorder, TrialAttrs
+from app.recording.recorder import SessionRecorder, TrialAttrs
 from app.runtime.stream import HeelStrike, IlcOn, Record, Safety, SessionEnd, TrialEnd, TrialStart
 
 

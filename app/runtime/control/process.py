@@ -45,9 +45,15 @@ from collections import deque
 
 from app.core.params import DeviceParams
 from app.runtime.clock import VirtualClock
-from app.runtime.control_api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
-from app.runtime.realtime import CoreKeeper, PriorityResult, RealTimeClock, TickTrace, apply_realtime_priority
-from app.runtime.ring import TelemetryRing
+from app.runtime.control.api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
+from app.runtime.control.realtime import (
+    CoreKeeper,
+    PriorityResult,
+    RealTimeClock,
+    TickTrace,
+    apply_realtime_priority,
+)
+from app.runtime.control.ring import TelemetryRing
 from app.runtime.stream import Record, Safety, TrialEnd, TrialStart
 from app.runtime.trial import StopRequest, run_trial
 
@@ -355,12 +361,10 @@ def _save_trace(trace: TickTrace, path: str) -> None:
 
 
 def make_backend(config: ControlConfig, device: DeviceParams):
-    """The rig named by `config.backend` (only the simulated rig `sim` exists so far)."""
-    if config.backend != "sim":
-        raise ValueError(f"backend {config.backend!r}: only the simulated rig 'sim' is available")
-    from app.devices.sim.backend import SimBackend
+    """The rig named by `config.backend` (app.devices.factory)."""
+    from app.devices.factory import make_backend as make
 
-    return SimBackend(seed=config.seed, device=device, fit=config.fit)
+    return make(config.backend, seed=config.seed, device=device, fit=config.fit)
 
 
 def control_main(config: ControlConfig, device: DeviceParams | None, commands, records, ring_name: str,

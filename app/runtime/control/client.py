@@ -1,9 +1,9 @@
 """`ProcessControl`: the GUI's `ControlLink` to the spawned real-time control process.
 
-Usage (the GUI's side; the same calls as `app.ui.inprocess.InProcessControl`)::
+Usage (the GUI's side; the same calls as `app.runtime.control.inprocess.InProcessControl`)::
 
-    from app.runtime.control_api import Abort, ControlConfig, EStop, StartTrial
-    from app.runtime.control_client import ProcessControl
+    from app.runtime.control.api import Abort, ControlConfig, EStop, StartTrial
+    from app.runtime.control.client import ProcessControl
 
     link = ProcessControl(ControlConfig(backend="sim", seed=0, fit=fit, speed=1.0,
                                         realtime_priority=True, heartbeat_timeout_s=0.5))
@@ -45,8 +45,8 @@ import numpy as np
 
 from app.core.params import DeviceParams
 from app.protocol.spec import TrialSpec
-from app.runtime.control_api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
-from app.runtime.control_process import (
+from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
+from app.runtime.control.process import (
     CMD_SENT,
     CTRL_BEAT,
     EXIT_ERROR,
@@ -56,8 +56,8 @@ from app.runtime.control_process import (
     REC_SENT,
     control_main,
 )
-from app.runtime.realtime import LATE_TICK_S
-from app.runtime.ring import DEFAULT_SECONDS, TelemetryRing, capacity_for
+from app.runtime.control.realtime import LATE_TICK_S
+from app.runtime.control.ring import DEFAULT_SECONDS, TelemetryRing, capacity_for
 from app.runtime.stream import Record, TrialEnd, TrialStart
 from app.runtime.trial import ROW_FIELDS
 
@@ -119,7 +119,7 @@ def keep_off_cpu(loop_affinity: str) -> str:
 def _main_not_reimported():
     """Keep `spawn` from re-running the GUI's main script in the control process.
 
-    The child needs only `app.runtime.control_process`; re-running a script as `__mp_main__` would
+    The child needs only `app.runtime.control.process`; re-running a script as `__mp_main__` would
     import Qt and the GUI into the real-time process (and fail for scripts without a `__main__`
     guard). `python -m app` is never re-run anyway; a script's `__file__` is hidden while spawning.
     """

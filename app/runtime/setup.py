@@ -1,25 +1,59 @@
-"""What the start dialog (or the command line) decides, checked, then the session file opened.
+"""Session set-up, shared by `teleop run` and the GUI: what the user decided, checked, then the file.
 
-`resolve` checks everything without touching any file — the same rules as `teleop run`
-(`app.runtime.headless.prepare`): the protocol must be valid, the fit must suit the device, and a
-resumed session continues from the first trial whose latest recording is not `completed`, with the
-protocol text unchanged since the session started. `open_recorder` then creates (or reopens) the same
-session file `teleop run` writes, once the control process has said what real-time priority it got.
+`resolve` checks everything without touching any file: the protocol must be valid, the fit must suit
+the device, and a resumed session continues from the first trial whose latest recording is not
+`completed`, with the protocol text unchanged since the session started and no live writer. The
+problems are `BadInput` errors that say what to fix (the command line prints them and exits 2; the
+start dialog shows them). `open_recorder` then creates (or reopens) the session file.
 """
 
 from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from app import __version__
 from app.core.params import Fit, ParameterError
 from app.protocol.spec import Plan
-from app.runtime.control_api import ControlStatus
-from app.runtime.headless import BadInput, load_checked, make_fit
-from app.runtime.recorder import RecorderError, SessionRecorder
-from app.runtime.records import SessionMeta, now_iso
-from app.runtime.session_file import SessionFileError, read_session, resume_point
+from app.recording.recorder import RecorderError, SessionRecorder
+from app.recording.records import SessionMeta, now_iso
+from app.recording.session_file import SessionFileError, read_session, resume_point
+from app.runtime.control.api import ControlStatus
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_TRIAL_FAILED, EXIT_SIGINT = 0, 2, 3, 130
+"""Exit codes of `teleop run` and `teleop gui`."""
+
+
+class BadInput(Exception):
+    """A problem the user fixes; printed as one message, exit 2."""
+
+
+class _FitAnswers(Protocol):
+    toe_offset_deg: float | None
+    height_m: float | None
+    wrist_side: str | None
+
+
+def make_fit(answers: _FitAnswers, base: Fit | None = None) -> Fit:
+    """The prosthetist's fit from the user's answers (None: keep `base`'s value, or the default)."""
+    base = base or Fit()
+    try:
+        return Fit(toe_offset_deg=base.toe_offset_deg if answers.toe_offset_deg is None else answers.toe_offset_deg,
+                   height_m=base.height_m if answers.height_m is None else answers.height_m,
+                   wrist_side=base.wrist_side if answers.wrist_side is None else answers.wrist_side)
+    except ParameterError as err:
+        raise BadInput(f"fit: {err}") from None
+
+
+def load_checked(path: str) -> Plan:
+    """The protocol's plan; every problem (`FILE:LINE: field: what; allowed`) as one BadInput."""
+    from app.protocol.loader import ProtocolError, load_plan
+
+    try:
+        return load_plan(path)
+    except ProtocolError as err:
+        raise BadInput("\n".join(err.messages)) from None
 
 
 @dataclass(frozen=True)
@@ -72,8 +106,10 @@ def setup_from_args(args: argparse.Namespace) -> SessionSetup:
 
 def resolve(setup: SessionSetup) -> ResolvedSession:
     """Check the setup without opening any file for writing. Raises BadInput saying what to fix."""
-    if setup.backend != "sim":
-        raise BadInput(f"backend {setup.backend!r}: only the simulated rig 'sim' is available")
+    from app.devices.factory import BACKENDS
+
+    if setup.backend not in BACKENDS:
+        raise BadInput(f"backend {setup.backend!r}: use one of {', '.join(BACKENDS)}")
     if not setup.speed > 0:
         raise BadInput(f"speed must be a positive multiple of real time, got {setup.speed!r}")
     if setup.resume_path:
@@ -85,7 +121,7 @@ def resolve(setup: SessionSetup) -> ResolvedSession:
     plan = load_checked(setup.protocol_path)
     if not plan.trials:
         raise BadInput(f"{setup.protocol_path}: the protocol has no trials")
-    fit = make_fit(setup)  # type: ignore[arg-type]  # reads toe_offset_deg, height_m, wrist_side
+    fit = make_fit(setup)
     try:
         fit.validate_against(plan.trials[0].device)
     except ParameterError as err:
@@ -94,7 +130,7 @@ def resolve(setup: SessionSetup) -> ResolvedSession:
 
 
 def _resolve_resume(setup: SessionSetup) -> ResolvedSession:
-    """The `teleop run --resume` rule (app.runtime.headless.prepare), without opening the file."""
+    """The resume rule, without opening the file for writing."""
     try:
         info = read_session(setup.resume_path)
     except SessionFileError as err:
@@ -112,7 +148,7 @@ def _resolve_resume(setup: SessionSetup) -> ResolvedSession:
     start = resume_point(info, keys)
     if start >= len(plan.trials):
         raise BadInput(f"resume: every trial of {setup.resume_path} is already completed")
-    fit = make_fit(setup, Fit(float(attrs["fit_toe_offset_deg"]), float(attrs["fit_height_m"]),  # type: ignore[arg-type]
+    fit = make_fit(setup, Fit(float(attrs["fit_toe_offset_deg"]), float(attrs["fit_height_m"]),
                               str(attrs["wrist_side"])))
     recorded: dict[str, tuple[str, str]] = {}
     for t in info.trials:

@@ -27,7 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from app.runtime.records import (
+from app.recording.records import (
     COLUMN_OFFSETS,
     COLUMNS,
     EVENTS_DATASET,
@@ -42,7 +42,7 @@ from app.runtime.records import (
     column_units,
     now_iso,
 )
-from app.runtime.session_file import read_session, writer_identity
+from app.recording.session_file import read_session, writer_identity
 
 EVENT_DTYPE = np.dtype(
     [("t_s", "<f8"), ("kind", h5py.string_dtype("utf-8")), ("detail", h5py.string_dtype("utf-8"))]
@@ -361,7 +361,7 @@ class TrialWriter:
             bad = sorted(lengths - {ROW_LEN})
             raise RecorderError(
                 f"trial {self.attrs.key}: rows must hold {ROW_LEN} values in the order of "
-                f"app.runtime.records.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
+                f"app.recording.records.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
             )
         n = len(rows)
         return np.fromiter(chain.from_iterable(rows), dtype=np.float64, count=n * ROW_LEN).reshape(n, ROW_LEN)

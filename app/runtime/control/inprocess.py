@@ -23,7 +23,7 @@ import numpy as np
 
 from app.core.params import DeviceParams
 from app.runtime.clock import PacedClock, VirtualClock
-from app.runtime.control_api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
+from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
 from app.runtime.stream import Record, Safety, TrialEnd
 from app.runtime.trial import ROW_FIELDS, StopRequest, run_trial
 
@@ -134,10 +134,11 @@ class InProcessControl(ControlLink):
             raise RuntimeError("a trial is still running; wait for its TrialEnd before starting another")
         self._join()
         if self._backend is None:
-            from app.devices.sim.backend import SimBackend
+            from app.devices.factory import make_backend
 
             device = self.device or cmd.spec.device
-            self._backend = SimBackend(seed=self.config.seed, device=device, fit=self.config.fit)
+            self._backend = make_backend(self.config.backend, seed=self.config.seed, device=device,
+                                         fit=self.config.fit)
             self._backend.open()
         self._stop = StopRequest()
         speed = self.speed

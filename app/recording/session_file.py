@@ -17,7 +17,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from app.runtime.records import (
+from app.recording.records import (
     COLUMNS,
     EVENTS_DATASET,
     FORMAT_NAME,

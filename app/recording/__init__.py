@@ -1,0 +1,1 @@
+"""Session recordings: the record types, the HDF5 recorder, the recording sink and the one reader."""
