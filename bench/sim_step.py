@@ -21,7 +21,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.core.kinematics import ankle_to_digits  # noqa: E402
-from app.core.samples import CommandSample  # noqa: E402
+from app.core.samples import RigCommand  # noqa: E402
 from app.devices.sim.backend import SimBackend  # noqa: E402
 from app.devices.sim.normative import ANKLE_ANGLE_DEG, interp_pct  # noqa: E402
 
@@ -29,12 +29,11 @@ NAN = math.nan
 POSTURES = ("walking", "standing", "seated", "benchtop")
 
 
-def _command(t_s: float, motor_deg: tuple[float, float, float], wrist_nm: float) -> CommandSample:
-    return CommandSample(t_s, wrist_nm, motor_deg, NAN, NAN, NAN, NAN, (NAN, NAN, NAN), (NAN, NAN, NAN),
-                         NAN, NAN, False, False, False, False, False, 1.0)
+def _command(t_s: float, motor_deg: tuple[float, float, float], wrist_nm: float) -> RigCommand:
+    return RigCommand(wrist_nm, motor_deg)
 
 
-def _script(posture: str, ticks: int, seed: int) -> tuple[list[CommandSample], list[float]]:
+def _script(posture: str, ticks: int, seed: int) -> tuple[list[RigCommand], list[float]]:
     """Commands and targets of a plausible trial, from a run that reads the rig's truth."""
     sim = SimBackend(seed=seed)
     sim.open()
@@ -42,7 +41,7 @@ def _script(posture: str, ticks: int, seed: int) -> tuple[list[CommandSample], l
     d0 = sim.calibration_digit_deg
     r = sim.device.drum_per_digit
     kc = sim.nominal_k_c_deg_per_nm
-    cmds: list[CommandSample] = []
+    cmds: list[RigCommand] = []
     targets: list[float] = []
     for _ in range(ticks):
         s = sim.read()

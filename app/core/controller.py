@@ -1,7 +1,7 @@
 """The embedded controller: one `step(t, sensors) -> command` per 1 kHz tick (DESIGN.md §3).
 
 Per tick, in order: watchdog on the sensor sample → gait events → the control law of the active mode
-(position: Eq. 1–2; torque: Eq. 3–5) → soft ramp → safety limits → one `CommandSample`.
+(position: Eq. 1–2; torque: Eq. 3–5) → soft ramp → safety limits → one `ControlOutput` (its `RigCommand` goes to the rig).
 Mode, haptics and learning are switches set from outside (the trial timeline); the benchtop test modes
 (app/core/benchtop.py, paper Sec. IV) take a reference per tick from `set_reference`. States:
 
@@ -29,7 +29,7 @@ from app.core.kinematics import (
 from app.core.params import DeviceParams, Fit, Gains, GaitParams
 from app.core.position_control import motor_command_eq1, wrist_torque_eq2
 from app.core.safety import SafetyLayer
-from app.core.samples import CommandSample, SafetyEvent, SensorSample, Triple
+from app.core.samples import ControlOutput, RigCommand, SafetyEvent, SensorSample, Triple
 from app.core.torque_control import ankle_torque_eq3, motor_velocity_eq4, wrist_torque_eq5
 
 IDLE, RAMP_IN, RUNNING, RAMP_OUT, STOPPED, SAFE = "idle", "ramp_in", "running", "ramp_out", "stopped", "safe"
@@ -95,6 +95,7 @@ class Controller:
         self._tau_f: list[float] = [0.0, 0.0, 0.0]
         self._filt = 1.0 - math.exp(-2.0 * math.pi * 40.0 * self.dt_s)  # 40 Hz low-pass on the gauges
         self._late_s = 0.0
+        self._estopped = False
         self._delay_s = self.gains.ilc_delay_s
 
     # ---------------------------------------------------------------- switches
@@ -137,6 +138,7 @@ class Controller:
 
     def estop(self, t_s: float, reason: str = "E-STOP pressed") -> None:
         """Safe state from the very next command (and this tick's, if called before `step`)."""
+        self._estopped = True
         if self.state != SAFE:
             self.state = SAFE
             self.safety.report(t_s, "estop", reason)
@@ -153,7 +155,7 @@ class Controller:
         return self.state in (STOPPED, SAFE)
 
     # ---------------------------------------------------------------- the tick
-    def step(self, t_s: float, s: SensorSample) -> CommandSample:
+    def step(self, t_s: float, s: SensorSample) -> ControlOutput:
         safety = self.safety
         fault = safety.check_sensors(s)
         if fault is None and self._late_s:
@@ -215,7 +217,7 @@ class Controller:
             self.ramp = 1.0
         return self.ramp
 
-    def _position_step(self, t_s: float, s: SensorSample, hs: bool, ramp: float, ankle: float) -> CommandSample:
+    def _position_step(self, t_s: float, s: SensorSample, hs: bool, ramp: float, ankle: float) -> ControlOutput:
         """Position control with torque feedback: Eq. 1 per digit, Eq. 2 at the wrist."""
         raw = self._alpha * s.wrist_angle_deg
         lim = self._ankle_range_deg
@@ -240,7 +242,7 @@ class Controller:
         wrist_cmd = wrist_torque_eq2(self._k_t, tf[1] + tf[2] - tf[0]) * ramp if self.haptics_on else 0.0
         return self._finish(t_s, s, hs, motor, wrist_cmd, ankle, ankle_des, _NAN, digit_des, _NAN3, phase)
 
-    def _torque_step(self, t_s: float, s: SensorSample, hs: bool, ramp: float, ankle: float) -> CommandSample:
+    def _torque_step(self, t_s: float, s: SensorSample, hs: bool, ramp: float, ankle: float) -> ControlOutput:
         """Torque control with a virtual spring: Eq. 3 and 4 in stance, Eq. 5 at the wrist."""
         wrist = s.wrist_angle_deg
         gait = self.gait
@@ -274,7 +276,7 @@ class Controller:
         wrist_cmd = wrist_torque_eq5(self._k_w, wrist) * ramp if self.haptics_on else 0.0
         return self._finish(t_s, s, hs, motor, wrist_cmd, ankle, _NAN, tau_des, digit_des, digit_tau_des, phase)
 
-    def _benchtop_step(self, t_s: float, s: SensorSample, hs: bool, ramp: float, ankle: float) -> CommandSample:
+    def _benchtop_step(self, t_s: float, s: SensorSample, hs: bool, ramp: float, ankle: float) -> ControlOutput:
         """The benchtop tests (app/core/benchtop.py): the reference replaces the wrist as the input.
 
         ankle_torque_response: Eq. 4 per digit, every digit's desired torque the reference (≥ 0, at most
@@ -318,8 +320,8 @@ class Controller:
 
     def _finish(self, t_s: float, s: SensorSample, hs: bool, motor: Triple, wrist_cmd: float, ankle: float,
                 ankle_des: float, tau_des: float, digit_des: Triple, digit_tau_des: Triple,
-                phase: float) -> CommandSample:
-        """Safety limits on the (already ramped) commands, then the command sample."""
+                phase: float) -> ControlOutput:
+        """Safety limits on the (already ramped) commands, then the control output."""
         safety = self.safety
         motor = safety.limit_motors(t_s, motor, self._prev_motor)
         wrist = safety.limit_wrist(t_s, wrist_cmd, self._prev_wrist)
@@ -327,12 +329,12 @@ class Controller:
         self._prev_wrist = wrist
         gait = self.gait
         dq = s.digit_torque_nm
-        return CommandSample(
-            t_s, wrist, motor, ankle_des, tau_des, ankle, dq[1] + dq[2] - dq[0],
+        return ControlOutput(
+            t_s, RigCommand(wrist, motor, True), ankle_des, tau_des, ankle, dq[1] + dq[2] - dq[0],
             digit_des, digit_tau_des, phase, gait.stance_pct(t_s), gait.in_stance, hs,
             self.ilc_on, self.haptics_on, False, self.ramp)
 
-    def _hold_command(self, t_s: float, s: SensorSample | None, hs: bool = False) -> CommandSample:
+    def _hold_command(self, t_s: float, s: SensorSample | None, hs: bool = False) -> ControlOutput:
         """The safe/passive hold: wrist torque 0, drums where they were last commanded."""
         self._prev_wrist = 0.0
         motor = self._prev_motor
@@ -342,7 +344,7 @@ class Controller:
         else:
             ankle = torque = _NAN
         gait = self.gait
-        return CommandSample(
-            t_s, 0.0, motor, _NAN, _NAN, ankle, torque, _NAN3, _NAN3,
+        return ControlOutput(
+            t_s, RigCommand(0.0, motor, not self._estopped), _NAN, _NAN, ankle, torque, _NAN3, _NAN3,
             gait.gait_pct(t_s), gait.stance_pct(t_s), gait.in_stance, hs,
             self.ilc_on, self.haptics_on, True, 0.0)

@@ -1,7 +1,7 @@
-"""One sensor sample in, one command sample out: the contract between the core and every backend.
+"""One sensor sample in, one rig command (inside the control output) out: the contract between the core and every backend.
 
 Digit tuples are ordered (heel, lateral toe, medial toe). Plain floats only: these cross the 1 kHz
-hot path (DESIGN.md §7).
+hot path (pure-Python floats cost a fraction of small numpy arrays per tick).
 """
 
 from __future__ import annotations
@@ -30,14 +30,24 @@ class SensorSample:
 
 
 @dataclass(slots=True)
-class CommandSample:
-    """What the controller commands in one tick, plus what it computed on the way (telemetry)."""
+class RigCommand:
+    """What goes to the rig in one tick: all a backend's `write` receives."""
 
-    t_s: float
     wrist_torque_cmd_nm: float
     """Wrist exoskeleton torque at the joint, extension positive."""
     motor_angle_cmd_deg: Triple
     """Position command of each off-board motor drum."""
+    drives_enabled: bool = True
+    """False once the controller has been E-STOPped: a hardware target disables its drives (the
+    simulated drives hold their last command either way, as the safe state asks)."""
+
+
+@dataclass(slots=True)
+class ControlOutput:
+    """One tick's result: the rig command, plus what the controller computed on the way (telemetry)."""
+
+    t_s: float
+    command: RigCommand
     ankle_desired_deg: float
     """Desired ankle angle (position mode); NaN in torque mode."""
     ankle_torque_desired_nm: float

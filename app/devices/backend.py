@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 
-from app.core.samples import CommandSample, SensorSample
+from app.core.samples import RigCommand, SensorSample
 
 POSTURES = ("seated", "standing", "walking", "benchtop")
 
 
 class Backend(ABC):
-    """A rig: open it, then per tick read one sensor sample and write one command sample, then close.
+    """A rig: open it, then per tick read one sensor sample and write one rig command, then close.
 
     The simulated backend advances its physics by one tick in `write`; a hardware backend's time
     advances by itself. `show_target` is what the participant's screen shows this tick: the simulated
@@ -29,7 +29,7 @@ class Backend(ABC):
     def read(self) -> SensorSample: ...
 
     @abstractmethod
-    def write(self, command: CommandSample) -> None: ...
+    def write(self, command: RigCommand) -> None: ...
 
     def show_target(self, wrist_target_deg: float) -> None:  # noqa: B027 - optional hook
         """The participant display's target this tick (only the simulated participant uses it)."""

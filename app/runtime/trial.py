@@ -153,12 +153,13 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
             x = cmd.gait_phase_pct if on_gait else cmd.stance_phase_pct
             target = periodic_interp(x, table_pct, table_deg) if table else target_fn(x)
         show(target)
-        write(cmd)
+        rig = cmd.command
+        write(rig)
         # one flat tuple of floats (compiled, the triples are C structs: no intermediate tuples; the flags
         # as 1.0/0.0, which the recorder turns into numbers a third faster than bools)
         da, dd, dq, dqd, ma, mc = (s.digit_angle_deg, cmd.digit_desired_deg, s.digit_torque_nm,
-                                   cmd.digit_torque_desired_nm, s.motor_angle_deg, cmd.motor_angle_cmd_deg)
-        row((t, s.wrist_angle_deg, target, cmd.wrist_torque_cmd_nm, cmd.ankle_angle_deg, cmd.ankle_desired_deg,
+                                   cmd.digit_torque_desired_nm, s.motor_angle_deg, rig.motor_angle_cmd_deg)
+        row((t, s.wrist_angle_deg, target, rig.wrist_torque_cmd_nm, cmd.ankle_angle_deg, cmd.ankle_desired_deg,
              cmd.ankle_torque_nm, cmd.ankle_torque_desired_nm, da[0], da[1], da[2], dd[0], dd[1], dd[2],
              dq[0], dq[1], dq[2], dqd[0], dqd[1], dqd[2], ma[0], ma[1], ma[2], mc[0], mc[1], mc[2],
              cmd.gait_phase_pct, cmd.stance_phase_pct, x, 1.0 if cmd.heel_strike else 0.0,

@@ -44,17 +44,17 @@ def corrupt(rng, s, kind):
 
 def check_limits(cmd, prev, ctrl, gains):
     lim = gains.wrist_torque_limit_nm
-    assert -lim - 1e-12 <= cmd.wrist_torque_cmd_nm <= lim + 1e-12
+    assert -lim - 1e-12 <= cmd.command.wrist_torque_cmd_nm <= lim + 1e-12
     step = DEV.motor_velocity_max_deg_s * DEV.dt_s
     sl = ctrl.safety
     for i in range(3):
-        m = cmd.motor_angle_cmd_deg[i]
+        m = cmd.command.motor_angle_cmd_deg[i]
         assert math.isfinite(m)
         assert sl.motor_min_deg[i] - 1e-9 <= m <= sl.motor_max_deg[i] + 1e-9 or prev is None
         if prev is not None:
-            assert abs(m - prev.motor_angle_cmd_deg[i]) <= step + 1e-9
+            assert abs(m - prev.command.motor_angle_cmd_deg[i]) <= step + 1e-9
     if prev is not None and not cmd.safe:  # the safe state drops the torque to 0 at once, by design
-        assert abs(cmd.wrist_torque_cmd_nm - prev.wrist_torque_cmd_nm) <= gains.wrist_torque_rate_max_nm_s * DEV.dt_s + 1e-9
+        assert abs(cmd.command.wrist_torque_cmd_nm - prev.command.wrist_torque_cmd_nm) <= gains.wrist_torque_rate_max_nm_s * DEV.dt_s + 1e-9
 
 
 @pytest.mark.parametrize("mode", ["position", "torque"])
@@ -81,10 +81,10 @@ def test_random_and_adversarial_streams_never_exceed_limits(mode, seed):
         cmd = ctrl.step(k / 1000.0, s)
         check_limits(cmd, prev, ctrl, gains)
         if kind != "frozen" and k == fault_at:
-            assert cmd.safe and cmd.wrist_torque_cmd_nm == 0.0
-            assert cmd.motor_angle_cmd_deg == prev.motor_angle_cmd_deg  # drums held where they were
+            assert cmd.safe and cmd.command.wrist_torque_cmd_nm == 0.0
+            assert cmd.command.motor_angle_cmd_deg == prev.command.motor_angle_cmd_deg  # drums held where they were
         if kind == "frozen" and k == fault_at + gains.stale_ticks:
-            assert cmd.safe and cmd.wrist_torque_cmd_nm == 0.0
+            assert cmd.safe and cmd.command.wrist_torque_cmd_nm == 0.0
         prev = cmd
     kinds = [e.kind for e in ctrl.drain_events()]
     assert "safe_state" in kinds
@@ -100,11 +100,11 @@ def test_estop_reaches_safe_state_within_one_tick():
     ctrl.start(0.0)
     for k in range(1500):
         prev = ctrl.step(k / 1000.0, plausible(rng, k, wrist_deg=10.0))
-    assert abs(prev.wrist_torque_cmd_nm) > 0.1
+    assert abs(prev.command.wrist_torque_cmd_nm) > 0.1
     ctrl.estop(1.5)
     cmd = ctrl.step(1.5, plausible(rng, 1500, wrist_deg=10.0))
-    assert cmd.safe and cmd.wrist_torque_cmd_nm == 0.0
-    assert cmd.motor_angle_cmd_deg == prev.motor_angle_cmd_deg
+    assert cmd.safe and cmd.command.wrist_torque_cmd_nm == 0.0
+    assert cmd.command.motor_angle_cmd_deg == prev.command.motor_angle_cmd_deg
     assert [e.kind for e in ctrl.drain_events()][-1] == "estop"
 
 
@@ -128,7 +128,7 @@ def test_wrist_saturation_is_one_event_not_one_per_tick():
         s = plausible(rng, k, 0.0)
         s = SensorSample(s.t_s, s.counter, 0.0, s.digit_angle_deg, (0.0, 60.0, 60.0), s.motor_angle_deg)
         cmd = ctrl.step(k / 1000.0, s)
-    assert cmd.wrist_torque_cmd_nm == pytest.approx(0.5)  # 0.02 × 120 N·m = 2.4 N·m held at 0.5
+    assert cmd.command.wrist_torque_cmd_nm == pytest.approx(0.5)  # 0.02 × 120 N·m = 2.4 N·m held at 0.5
     sats = [e for e in ctrl.drain_events() if e.kind == "saturation" and "wrist" in e.detail]
     assert len(sats) == 1
 
@@ -145,7 +145,7 @@ def test_ramp_in_and_out_are_soft():
             ctrl.stop(1.0)
         out.append(ctrl.step(k / 1000.0, s))
     full = 0.005 * 100.0 * (1.0)  # 0.5 N·m once the 40 Hz gauge filter settled
-    assert out[250].wrist_torque_cmd_nm == pytest.approx(0.5 * full, rel=0.02)  # half way up the ramp
-    assert out[900].wrist_torque_cmd_nm == pytest.approx(full, rel=0.01)
-    assert out[1250].wrist_torque_cmd_nm == pytest.approx(0.5 * full, rel=0.02)
-    assert out[1600].wrist_torque_cmd_nm == 0.0 and ctrl.state == "stopped"
+    assert out[250].command.wrist_torque_cmd_nm == pytest.approx(0.5 * full, rel=0.02)  # half way up the ramp
+    assert out[900].command.wrist_torque_cmd_nm == pytest.approx(full, rel=0.01)
+    assert out[1250].command.wrist_torque_cmd_nm == pytest.approx(0.5 * full, rel=0.02)
+    assert out[1600].command.wrist_torque_cmd_nm == 0.0 and ctrl.state == "stopped"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from app.core.kinematics import ankle_to_digits, digit_to_motor_deg
-from app.core.samples import CommandSample, SensorSample
+from app.core.samples import RigCommand, SensorSample
 from app.devices.sim.backend import SimBackend
 from app.devices.sim.normative import ANKLE_ANGLE_DEG, interp_pct
 
@@ -14,9 +14,8 @@ ALPHA = 0.5
 """Wrist-to-ankle scale of the walking targets (Gains.alpha's default)."""
 
 
-def command(motor_deg: tuple[float, float, float] = (0.0, 0.0, 0.0), wrist_nm: float = 0.0) -> CommandSample:
-    return CommandSample(0.0, wrist_nm, motor_deg, NAN, NAN, NAN, NAN, (NAN, NAN, NAN), (NAN, NAN, NAN),
-                         NAN, NAN, False, False, False, False, False, 1.0)
+def command(motor_deg: tuple[float, float, float] = (0.0, 0.0, 0.0), wrist_nm: float = 0.0) -> RigCommand:
+    return RigCommand(wrist_nm, motor_deg)
 
 
 HOLD = command()

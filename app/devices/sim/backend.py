@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, fields
 from app.core.benchtop import BENCHTOP_MODES
 from app.core.kinematics import ankle_to_digits, ankle_torque_from_digits, digits_to_ankle
 from app.core.params import DeviceParams, Fit, ParameterError
-from app.core.samples import CommandSample, SensorSample, Triple
+from app.core.samples import RigCommand, SensorSample, Triple
 from app.devices.backend import POSTURES, Backend
 from app.devices.sim.benchtop import BenchtopRigs
 from app.devices.sim.benchtop_params import BenchtopSimParams
@@ -201,7 +201,7 @@ class SimBackend(Backend):
         """What the participant's screen shows now (NaN/inf: it keeps the last target)."""
         self._person.show_target(wrist_target_deg)
 
-    def write(self, command: CommandSample) -> None:
+    def write(self, command: RigCommand) -> None:
         """Hold `command` over one tick and advance the physics by dt."""
         if not self._open:
             raise RuntimeError("SimBackend.write(): the backend is not open; call open() first")
@@ -233,7 +233,7 @@ class SimBackend(Backend):
         return self._rigs.measured_nm if self._bench else math.nan
 
     # --- internals ------------------------------------------------------------------------------
-    def _write_benchtop(self, command: CommandSample) -> None:
+    def _write_benchtop(self, command: RigCommand) -> None:
         """A tick on the benchtop rig: its loads, the drums and digits, the rig (mid-air digits, wrist)."""
         rigs, p = self._rigs, self._prosthesis
         rigs.before_step()
