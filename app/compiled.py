@@ -42,6 +42,7 @@ COMPILED_MODULES: tuple[str, ...] = (
     "app.devices.sim.wrist",
     "app.devices.sim.backend",
     "app.protocol.interp",
+    "app.runtime.row",
     "app.runtime.trial",
 )
 """Compiled together (one shared library: they call each other as C functions)."""

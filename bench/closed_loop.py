@@ -29,8 +29,12 @@ class NullSink:
     def record(self, rec) -> None:
         pass
 
-    def row(self, row) -> None:
-        pass
+    def rows_for(self, start):
+        return _drop
+
+
+def _drop(row) -> None:
+    pass
 
 
 class SensorTap:

@@ -1,28 +1,89 @@
-"""Plain-data specs a validated protocol compiles to (DESIGN.md §3 "plans, not callbacks").
+"""Plain-data specs a validated protocol compiles to: plans, not callbacks (docs/architecture.md).
 
-The runtime runs a `Plan` trial by trial; it never sees YAML.
+The runtime runs a `Plan` trial by trial; it never sees YAML. Every trajectory follows one protocol,
+`Trajectory`: the wrist target at x (percent gait/stance, or seconds), a benchtop test's reference at
+t (NaN by default: no reference), the participant display's window, and the samplers the compiled
+trial loop calls once per tick — so the loop never asks which kind of trajectory it has.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from app.core.params import DeviceParams, Gains
-from app.protocol.interp import periodic_interp
+from app.core.vocabulary import WALKING_MODES, BlockKind, XAxis
+from app.protocol.interp import FunctionSampler, PeriodicTable, Sampler, SineWave, periodic_interp
 
-X_AXES = ("gait", "stance", "time")
-MODES = ("position", "torque")
-KINDS = ("training", "testing", "benchtop")
+# plain strings, for messages and YAML (a StrEnum member's repr is not its word)
+X_AXES: tuple[str, ...] = tuple(str(x) for x in XAxis)
+MODES: tuple[str, ...] = tuple(str(m) for m in WALKING_MODES)
+KINDS: tuple[str, ...] = tuple(str(k) for k in BlockKind)
+
+DISPLAY_WINDOW_S = 10.0
+"""Default width of the participant display's time axis (the trace restarts every window)."""
+
+
+class Trajectory(Protocol):
+    """What a trial's trajectory gives the trial loop, the recorder and the participant display."""
+
+    @property
+    def label(self) -> str:
+        """Recorded as the trial's `trajectory` attribute."""
+        ...
+
+    @property
+    def x_axis(self) -> str:
+        """`gait`, `stance` or `time` (`app.core.vocabulary.XAxis`)."""
+        ...
+
+    @property
+    def window_s(self) -> float:
+        """Width of the display's time axis (used when `x_axis` is `time`)."""
+        ...
+
+    def wrist_target_deg(self, x: float) -> float:
+        """The wrist target at x (percent, or seconds on the time axis); NaN: nothing to show."""
+        ...
+
+    def reference_at(self, t_s: float) -> float:
+        """A benchtop test's reference at t (units by test); NaN in every other trial."""
+        ...
+
+    def target_sampler(self) -> Sampler:
+        """`wrist_target_deg` as a native sampler (one C call per tick in the compiled loop)."""
+        ...
+
+    def reference_sampler(self) -> Sampler:
+        """`reference_at` as a native sampler."""
+        ...
+
+    def as_record(self) -> dict[str, object] | None:
+        """A benchtop test's segments for the recording (`benchtop_json`); None otherwise."""
+        ...
+
+
+class _NoReference:
+    """The defaults of a trajectory that drives a participant: no benchtop reference, no record."""
+
+    def reference_at(self, t_s: float) -> float:
+        return math.nan
+
+    def reference_sampler(self) -> Sampler:
+        return Sampler()
+
+    def as_record(self) -> dict[str, object] | None:
+        return None
 
 
 @dataclass(frozen=True)
-class SineTrajectory:
+class SineTrajectory(_NoReference):
     """Inline sine target against time: wrist = offset + A·sin(2π f t)."""
 
     amplitude_deg: float
     frequency_hz: float
-    window_s: float = 10.0
+    window_s: float = DISPLAY_WINDOW_S
     """Width of the participant display's time axis; the trace restarts every window."""
     offset_deg: float = 0.0
 
@@ -30,13 +91,20 @@ class SineTrajectory:
     def label(self) -> str:
         return f"sine {self.amplitude_deg:g} deg @ {self.frequency_hz:g} Hz"
 
+    @property
+    def x_axis(self) -> str:
+        return XAxis.TIME
+
+    def target_sampler(self) -> Sampler:
+        return SineWave(self.amplitude_deg, self.frequency_hz, self.offset_deg)
+
     def wrist_target_deg(self, x: float) -> float:
         """x: seconds since trial start."""
-        return self.offset_deg + self.amplitude_deg * math.sin(2.0 * math.pi * self.frequency_hz * x)
+        return self.target_sampler().at(x)
 
 
 @dataclass(frozen=True)
-class TableTrajectory:
+class TableTrajectory(_NoReference):
     """Wrist target against percent gait or percent stance, from a trajectory CSV (0..100 %)."""
 
     name: str
@@ -51,6 +119,13 @@ class TableTrajectory:
     def label(self) -> str:
         return self.name
 
+    @property
+    def window_s(self) -> float:
+        return DISPLAY_WINDOW_S
+
+    def target_sampler(self) -> Sampler:
+        return PeriodicTable(self.pct, self.wrist_deg)
+
     def wrist_target_deg(self, x: float) -> float:
         """x: percent (gait or stance); periodic linear interpolation of the table."""
         return periodic_interp(x, self.pct, self.wrist_deg)
@@ -63,15 +138,29 @@ there, not during a measured segment."""
 
 
 class _BenchtopTimeAxis:
-    """Benchtop trajectories run against time; the participant display (unused there) gets 10 s."""
+    """Benchtop trajectories run against time, with a reference and no participant: the display
+    (unused there) gets the default window and no target."""
 
     @property
     def x_axis(self) -> str:
-        return "time"
+        return XAxis.TIME
 
     @property
     def window_s(self) -> float:
-        return 10.0
+        return DISPLAY_WINDOW_S
+
+    def wrist_target_deg(self, x: float) -> float:
+        """Nothing on the participant display (no participant in a benchtop test)."""
+        return math.nan
+
+    def target_sampler(self) -> Sampler:
+        return Sampler()
+
+    def reference_at(self, t_s: float) -> float:
+        raise NotImplementedError
+
+    def reference_sampler(self) -> Sampler:
+        return FunctionSampler(self.reference_at)
 
 
 def _segment(t_s: float, lead_in_s: float, seconds_each: float, n: int) -> int:
@@ -134,16 +223,12 @@ class SweepTrajectory(_BenchtopTimeAxis):
         return self.offset + fade * self.amplitude * math.sin(
             self._phase0[k] + 2.0 * math.pi * self.frequencies_hz[k] * (t_s - t0))
 
-    def wrist_target_deg(self, x: float) -> float:
-        """Nothing on the participant display (no participant in a benchtop test)."""
-        return math.nan
-
     def segments(self) -> tuple[tuple[float, float, float], ...]:
         """(start_s, end_s, frequency_hz) of each frequency step."""
         a, T = self.lead_in_s, self.seconds_each
         return tuple((a + k * T, a + (k + 1) * T, f) for k, f in enumerate(self.frequencies_hz))
 
-    def as_record(self) -> dict[str, object]:
+    def as_record(self) -> dict[str, object] | None:
         """Plain data for the recording (trial attribute `benchtop_json`)."""
         return {"kind": "sweep", "units": self.units, "amplitude": self.amplitude, "offset": self.offset,
                 "seconds_each": self.seconds_each, "frequencies_hz": list(self.frequencies_hz),
@@ -197,15 +282,12 @@ class StepsTrajectory(_BenchtopTimeAxis):
         value, direction, _ = self.step(k)
         return -value if direction == "flexion" else value
 
-    def wrist_target_deg(self, x: float) -> float:
-        return math.nan
-
     def segments(self) -> tuple[tuple[float, float, float, str, int], ...]:
         """(start_s, end_s, value, direction, repeat) of each step."""
         a, T = self.lead_in_s, self.seconds_each
         return tuple((a + k * T, a + (k + 1) * T, *self.step(k)) for k in range(self.n_steps))
 
-    def as_record(self) -> dict[str, object]:
+    def as_record(self) -> dict[str, object] | None:
         return {"kind": "steps", "units": self.units, "seconds_each": self.seconds_each,
                 "average_last_s": self.average_s, "repeats": self.repeats, "values": list(self.values),
                 "directions": list(self.directions),
@@ -214,7 +296,6 @@ class StepsTrajectory(_BenchtopTimeAxis):
 
 
 BenchtopTrajectory = SweepTrajectory | StepsTrajectory
-Trajectory = SineTrajectory | TableTrajectory | SweepTrajectory | StepsTrajectory
 
 
 @dataclass(frozen=True)

@@ -28,20 +28,16 @@ import h5py
 import numpy as np
 
 from app.recording.records import (
-    COLUMN_OFFSETS,
-    COLUMNS,
     EVENTS_DATASET,
-    ROW_FIELDS,
-    ROW_LEN,
     RUNNING,
     SESSION_STATUSES,
     TRIAL_STATUSES,
     TRIALS_GROUP,
     SessionMeta,
     TrialAttrs,
-    column_units,
     now_iso,
 )
+from app.recording.schema import COLUMN_OFFSETS, COLUMNS, ROW_FIELDS, ROW_LEN, column_units
 from app.recording.session_file import read_session, writer_identity
 
 EVENT_DTYPE = np.dtype(
@@ -185,7 +181,7 @@ class SessionRecorder:
         f = self._file()
         if status not in SESSION_STATUSES:
             raise RecorderError(f"session status {status!r}: use one of {', '.join(SESSION_STATUSES)}")
-        f.attrs["session_status"] = status
+        f.attrs["session_status"] = str(status)
         self._flush()
 
     def close(self) -> None:
@@ -332,7 +328,7 @@ class TrialWriter:
             self._last_time_s = float(self._rows[-1][0])
         if duration_s is None or math.isnan(duration_s):
             duration_s = self._last_time_s
-        self._pending.update({"status": status, "reason": str(reason), "duration_s": float(duration_s),
+        self._pending.update({"status": str(status), "reason": str(reason), "duration_s": float(duration_s),
                               "late_ticks": int(late_ticks)})
         self._write()
         self._ended = True
@@ -361,7 +357,7 @@ class TrialWriter:
             bad = sorted(lengths - {ROW_LEN})
             raise RecorderError(
                 f"trial {self.attrs.key}: rows must hold {ROW_LEN} values in the order of "
-                f"app.recording.records.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
+                f"app.recording.schema.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
             )
         n = len(rows)
         return np.fromiter(chain.from_iterable(rows), dtype=np.float64, count=n * ROW_LEN).reshape(n, ROW_LEN)
@@ -395,4 +391,4 @@ class TrialWriter:
         self._check_at = self.rec.min_block_rows
 
 
-__all__ = ["ROW_FIELDS", "ROW_LEN", "RecorderError", "SessionMeta", "SessionRecorder", "TrialAttrs", "TrialWriter"]
+__all__ = ["RecorderError", "SessionMeta", "SessionRecorder", "TrialAttrs", "TrialWriter"]

@@ -1,7 +1,6 @@
-"""Types and constants of the session recording format (DESIGN.md §5, docs/recording_format.md).
-
-Shared by the writer (`recorder.py`) and the reading side (`session_file.py`). The trial loop builds
-one flat tuple per tick in the order of `ROW_FIELDS`; nothing here touches a file.
+"""Types and constants of the session recording format (docs/recording_format.md): the file's root
+attributes, a trial group's attributes, the format's name and version. The 1 kHz columns are in
+`app/recording/schema.py`. Shared by the writer and the reader; nothing here touches a file.
 """
 
 from __future__ import annotations
@@ -12,102 +11,19 @@ from datetime import datetime
 
 import app
 import app.compiled
-from app.core.benchtop import REFERENCE_UNITS
+from app.core.vocabulary import FINAL_TRIAL_STATUSES, TrialStatus
+from app.core.vocabulary import SESSION_STATUSES as _SESSION_STATUSES
 
 FORMAT_NAME = "teleop-session"
 FORMAT_VERSION = 1
 TRIALS_GROUP = "trials"
 EVENTS_DATASET = "events"
 
-TRIAL_STATUSES = ("completed", "aborted", "interrupted")
+# HDF5 attributes take plain `str` (numpy turns a str subclass into a fixed-width unicode array)
+TRIAL_STATUSES: tuple[str, ...] = tuple(str(s) for s in FINAL_TRIAL_STATUSES)
 """Final statuses a trial can end with; `running` is the status while it is being recorded."""
-SESSION_STATUSES = ("running", "completed", "aborted", "interrupted")
-RUNNING = "running"
-
-
-@dataclass(frozen=True)
-class Column:
-    """One 1 kHz dataset of a trial group: `width` consecutive scalars of a row."""
-
-    name: str
-    width: int
-    """1 for an (N,) dataset, 3 for an (N, 3) per-digit dataset (heel, lateral toe, medial toe)."""
-    kind: str
-    """`f8` (float64, fill NaN) or `bool` (HDF5 enum FALSE=0/TRUE=1, fill FALSE)."""
-    units: str
-    """The dataset's `units` attribute (`display_x` gets `%` or `s` from the trial's x axis,
-    `benchtop_reference` the benchtop test's units: `column_units`)."""
-
-
-COLUMNS: tuple[Column, ...] = (
-    Column("time_s", 1, "f8", "s"),
-    Column("wrist_angle_deg", 1, "f8", "deg"),
-    Column("wrist_desired_deg", 1, "f8", "deg"),
-    Column("wrist_torque_cmd_nm", 1, "f8", "N·m"),
-    Column("ankle_angle_deg", 1, "f8", "deg"),
-    Column("ankle_desired_deg", 1, "f8", "deg"),
-    Column("ankle_torque_nm", 1, "f8", "N·m"),
-    Column("ankle_torque_desired_nm", 1, "f8", "N·m"),
-    Column("digit_angle_deg", 3, "f8", "deg"),
-    Column("digit_desired_deg", 3, "f8", "deg"),
-    Column("digit_torque_nm", 3, "f8", "N·m"),
-    Column("digit_torque_desired_nm", 3, "f8", "N·m"),
-    Column("motor_angle_deg", 3, "f8", "deg"),
-    Column("motor_angle_cmd_deg", 3, "f8", "deg"),
-    Column("gait_phase_pct", 1, "f8", "%"),
-    Column("stance_phase_pct", 1, "f8", "%"),
-    Column("display_x", 1, "f8", "%"),
-    Column("heel_strike", 1, "bool", "bool"),
-    Column("in_stance", 1, "bool", "bool"),
-    Column("ilc_on", 1, "bool", "bool"),
-    Column("haptics_on", 1, "bool", "bool"),
-    Column("safe", 1, "bool", "bool"),
-    Column("late_s", 1, "f8", "s"),
-    Column("benchtop_reference", 1, "f8", "-"),
-    Column("benchtop_measured", 1, "f8", "N·m"),
-)
-
-
-def _row_fields() -> tuple[str, ...]:
-    names: list[str] = []
-    for col in COLUMNS:
-        if col.width == 1:
-            names.append(col.name)
-        else:
-            names.extend(f"{col.name}[{i}]" for i in range(col.width))
-    return tuple(names)
-
-
-ROW_FIELDS: tuple[str, ...] = _row_fields()
-"""Every scalar of a row, in order: `time_s`, …, `digit_angle_deg[0]`, `[1]`, `[2]`, …, `late_s`."""
-ROW_LEN = len(ROW_FIELDS)
-
-COLUMN_OFFSETS: dict[str, int] = {}
-"""Index in a row of each dataset's first scalar."""
-_offset = 0
-for _col in COLUMNS:
-    COLUMN_OFFSETS[_col.name] = _offset
-    _offset += _col.width
-del _offset, _col
-
-
-def display_units(x_axis: str) -> str:
-    """Units of `display_x`: seconds within the window for the time axis, percent otherwise."""
-    return "s" if x_axis == "time" else "%"
-
-
-def reference_units(mode: str) -> str:
-    """Units of `benchtop_reference`: the benchtop test's (deg, N·m or kg); `-` in other trials (all NaN)."""
-    return REFERENCE_UNITS.get(mode, "-")
-
-
-def column_units(col: Column, x_axis: str, mode: str) -> str:
-    """The `units` attribute a trial's dataset gets (two depend on the trial)."""
-    if col.name == "display_x":
-        return display_units(x_axis)
-    if col.name == "benchtop_reference":
-        return reference_units(mode)
-    return col.units
+SESSION_STATUSES: tuple[str, ...] = tuple(str(s) for s in _SESSION_STATUSES)
+RUNNING: str = str(TrialStatus.RUNNING)
 
 
 def now_iso() -> str:
@@ -195,11 +111,11 @@ class TrialAttrs:
         return {
             "block": self.block,
             "trial": self.trial,
-            "kind": self.kind,
-            "mode": self.mode,
+            "kind": str(self.kind),
+            "mode": str(self.mode),
             "haptics": bool(self.haptics),
-            "posture": self.posture,
-            "x_axis": self.x_axis,
+            "posture": str(self.posture),
+            "x_axis": str(self.x_axis),
             "trajectory": self.trajectory,
             "planned_duration_s": float(self.planned_duration_s),
             "ilc_on_at_s": ilc,

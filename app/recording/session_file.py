@@ -18,13 +18,13 @@ import h5py
 import numpy as np
 
 from app.recording.records import (
-    COLUMNS,
     EVENTS_DATASET,
     FORMAT_NAME,
     FORMAT_VERSION,
     RUNNING,
     TRIALS_GROUP,
 )
+from app.recording.schema import COLUMNS
 
 _GROUP_RE = re.compile(r"^(\d{3,})_")
 

@@ -6,40 +6,37 @@ import dataclasses
 import json
 
 from app.protocol.spec import TrialSpec
-from app.recording.recorder import SessionRecorder, TrialAttrs
-from app.runtime.stream import HeelStrike, IlcOn, Record, Safety, SessionEnd, TrialEnd, TrialStart
+from app.recording.recorder import SessionRecorder, TrialAttrs, TrialWriter
+from app.runtime.stream import HeelStrike, IlcOn, Record, RowWriter, Safety, SessionEnd, TrialEnd, TrialStart
 
 
 def trial_attrs(index: int, spec: TrialSpec) -> TrialAttrs:
     ilc_at = spec.ilc_on_at_s
-    as_record = getattr(spec.trajectory, "as_record", None)  # benchtop tests: their segments
+    bench = spec.trajectory.as_record()  # benchtop tests: their segments
     return TrialAttrs(
         block=spec.block, trial=spec.trial, kind=spec.kind, mode=spec.mode, haptics=spec.haptics,
         posture=spec.posture, x_axis=spec.x_axis, trajectory=spec.trajectory.label,
         planned_duration_s=float(spec.duration_s), ilc_on_at_s=float("nan") if ilc_at is None else float(ilc_at),
         index=index, gains_json=json.dumps(dataclasses.asdict(spec.gains)),
         device_json=json.dumps(dataclasses.asdict(spec.device)),
-        benchtop_json=json.dumps(as_record()) if as_record is not None else "")
+        benchtop_json=json.dumps(bench) if bench is not None else "")
 
 
 class RecorderSink:
+    """One trial group per TrialStart … TrialEnd; the rows go straight to the open `TrialWriter`."""
+
     def __init__(self, recorder: SessionRecorder) -> None:
         self.recorder = recorder
-        self.tw = None
-        self._bind(_drop)
+        self.tw: TrialWriter | None = None
         self.notes: dict[int, str] = {}
 
-    def row(self, row: tuple) -> None:
-        """Always shadowed per instance (`_bind`): the open trial's `TrialWriter.append`, else a drop."""
-        self.row(row)
-
-    def _bind(self, append) -> None:  # noqa: ANN001 - a row function
-        self.row = append  # type: ignore[method-assign]
+    def rows_for(self, start: TrialStart) -> RowWriter | None:
+        """The trial's writer's `append` (the trial group was opened by `record(start)`)."""
+        return self.tw.append if self.tw is not None else None
 
     def record(self, rec: Record) -> None:
         if isinstance(rec, TrialStart):
             self.tw = self.recorder.begin_trial(trial_attrs(rec.index, rec.spec))
-            self._bind(self.tw.append)
             self.tw.event(0.0, "trial_start", rec.spec.key)
         elif self.tw is None:
             if isinstance(rec, SessionEnd):
@@ -58,13 +55,7 @@ class RecorderSink:
             self.tw.event(rec.duration_s, "trial_end", f"{rec.status}: {rec.reason}" if rec.reason else rec.status)
             self.tw.end(rec.status, rec.reason, rec.duration_s, rec.late_ticks)
             self.tw = None
-            self._bind(_drop)
         elif isinstance(rec, SessionEnd):  # the loop died inside a trial: keep what it recorded
             self.tw.end("interrupted", rec.reason or "session ended inside the trial", float("nan"), 0)
             self.tw = None
-            self._bind(_drop)
             self.recorder.set_session_status(rec.status)
-
-
-def _drop(row: tuple) -> None:
-    pass

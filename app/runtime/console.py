@@ -18,9 +18,6 @@ def bar(fraction: float, width: int = 24) -> str:
 
 
 class ConsoleProgress:
-    takes_rows = False
-    """Progress comes from the records alone: `Fanout` sends it no rows."""
-
     def __init__(self, stream: TextIO | None = None, total_s: float = 0.0) -> None:
         self.out = stream or sys.stderr
         self.tty = hasattr(self.out, "isatty") and self.out.isatty()
@@ -32,8 +29,9 @@ class ConsoleProgress:
         self._last_decile = -1
         self.safety_events = 0
 
-    def row(self, row: tuple) -> None:
-        pass
+    def rows_for(self, start: TrialStart) -> None:
+        """Progress comes from the records alone: no rows."""
+        return None
 
     def record(self, rec: Record) -> None:
         if isinstance(rec, SessionStart):

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.runtime.stream import Record, TrialEnd, TrialStart
-from app.runtime.trial import ROW_FIELDS
-
-_TRIPLES = ("digit_angle_deg", "digit_desired_deg", "digit_torque_nm", "digit_torque_desired_nm",
-            "motor_angle_deg", "motor_angle_cmd_deg")
+from app.recording.schema import BOOL_COLUMNS, COLUMNS
+from app.runtime.stream import Record, RowWriter, TrialEnd, TrialStart
 
 
 class MemorySink:
@@ -25,16 +22,19 @@ class MemorySink:
         elif isinstance(rec, TrialEnd):
             self._rows = None
 
-    def row(self, row: tuple) -> None:
-        self._rows.append(row)
+    def rows_for(self, start: TrialStart) -> RowWriter:
+        rows = self._rows
+        assert rows is not None
+        return rows.append
 
     def columns(self, trial: int = -1) -> dict[str, np.ndarray]:
         """The trial's rows as named columns; digit triples as (N, 3) arrays."""
-        arr = np.asarray(self.trials[trial], dtype=float)
-        cols = {name: arr[:, i] for i, name in enumerate(ROW_FIELDS) if "[" not in name}
-        for name in _TRIPLES:
-            i = ROW_FIELDS.index(f"{name}[0]")
-            cols[name] = arr[:, i:i + 3]
-        for name in ("heel_strike", "in_stance", "ilc_on", "haptics_on", "safe"):
+        arr = np.asarray(self.trials[trial], dtype=float).reshape(-1, sum(c.width for c in COLUMNS))
+        cols: dict[str, np.ndarray] = {}
+        offset = 0
+        for c in COLUMNS:
+            cols[c.name] = arr[:, offset] if c.width == 1 else arr[:, offset:offset + c.width]
+            offset += c.width
+        for name in BOOL_COLUMNS:
             cols[name] = cols[name].astype(bool)
         return cols

@@ -1,16 +1,29 @@
-"""The record stream of a session run (DESIGN.md §3, "plans, not callbacks").
+"""The record stream of a session run: plans, not callbacks (docs/architecture.md).
 
 Running a plan emits records that every consumer subscribes to — the recorder, the console progress,
-the GUI — plus one telemetry row per tick (a flat tuple in `ROW_FIELDS` order, see
-`app/recording/recorder.py`). Records are small frozen dataclasses; rows are plain tuples for speed.
+the GUI — plus one telemetry row per tick (a flat tuple of floats in the order of
+`app/recording/schema.py`). Records are small frozen dataclasses; rows are plain tuples for speed.
+
+A subscriber takes records through `record` and, for each trial, hands back the function that takes
+that trial's rows (`rows_for`, called right after `record(TrialStart)`), or None to take no rows: the
+loop then makes exactly one call per tick to it, and no subscriber rebinds methods on the fly.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
 from app.protocol.spec import TrialSpec
+from app.recording.schema import ColumnDescriptor
+
+RowWriter = Callable[[tuple], None]
+"""Takes one telemetry row."""
+
+
+def drop_row(row: tuple) -> None:
+    """A row writer that keeps nothing."""
 
 
 @dataclass(frozen=True)
@@ -29,6 +42,9 @@ class TrialStart:
     index: int
     spec: TrialSpec
     t_s: float = 0.0
+    columns: tuple[ColumnDescriptor, ...] = ()
+    """The trial's row layout: every column's name, width, kind, units and offset in a row
+    (`app.recording.schema.descriptor`)."""
 
 
 @dataclass(frozen=True)
@@ -88,32 +104,33 @@ Record = SessionStart | TrialStart | IlcOn | HeelStrike | Safety | Progress | Tr
 class Subscriber(Protocol):
     def record(self, rec: Record) -> None: ...
 
-    def row(self, row: tuple) -> None: ...
+    def rows_for(self, start: TrialStart) -> RowWriter | None:
+        """The function that takes the rows of the trial `start` begins (None: no rows)."""
+        ...
+
+
+class _FanRows:
+    def __init__(self, writers: list[RowWriter]) -> None:
+        self.writers = writers
+
+    def __call__(self, row: tuple) -> None:
+        for w in self.writers:
+            w(row)
 
 
 class Fanout:
-    """Sends every record and row to each subscriber, in order."""
+    """Sends every record to each subscriber, in order, and each row to every subscriber that takes
+    rows (with exactly one, the loop calls that subscriber's writer directly)."""
 
     def __init__(self, subscribers: list[Subscriber]) -> None:
         self.subscribers = list(subscribers)
-        self._bind_rows()
-
-    def _bind_rows(self) -> None:
-        """Rows go only to subscribers that take them (`takes_rows`, default True), through the row
-        function each has now; with exactly one, `row` is that function itself (one call per tick)."""
-        fns = [s.row for s in self.subscribers if getattr(s, "takes_rows", True)]
-        self._row_fns = fns
-        if len(fns) == 1:
-            self.row = fns[0]  # type: ignore[method-assign]
-        else:
-            self.__dict__.pop("row", None)
 
     def record(self, rec: Record) -> None:
         for s in self.subscribers:
             s.record(rec)
-        if isinstance(rec, (TrialStart, TrialEnd, SessionEnd)):  # where subscribers rebind their row
-            self._bind_rows()
 
-    def row(self, row: tuple) -> None:
-        for f in self._row_fns:
-            f(row)
+    def rows_for(self, start: TrialStart) -> RowWriter | None:
+        writers = [w for s in self.subscribers if (w := s.rows_for(start)) is not None]
+        if not writers:
+            return None
+        return writers[0] if len(writers) == 1 else _FanRows(writers)

@@ -1,34 +1,30 @@
 """One trial at 1 kHz: the same code headless (virtual clock) and in the GUI's control process.
 
-Per tick, in order (DESIGN.md §3): wait for the tick → read sensors → controller step (mode, haptics
-and ILC switched by the trial's timeline) → the participant display's target → write commands → one
-telemetry row and any records. A benchtop test (paper Sec. IV) has no participant: its trajectory's
-reference goes to the controller (`set_reference`) and to the rig (`set_benchtop_reference`: the
-simulated rig applies known loads) before the step, and the row ends with the reference and the rig's
-independent measurement (`benchtop_measured`); both are NaN in every other trial. The soft ramp out
-starts `ramp_s` before the planned end, so a completed trial holds exactly `duration_s · 1000` ticks.
+Per tick, in order (docs/architecture.md, "One tick"): wait for the tick → the trajectory's benchtop
+reference (NaN outside benchtop tests) to the controller and, when there is one, to the rig (the
+simulated rig applies the known loads) → read sensors → controller step (mode, haptics and ILC
+switched by the trial's timeline) → the participant display's target → write the rig command → one
+telemetry row (`app/runtime/row.py`, in the order of `app/recording/schema.py`) and any records.
+The soft ramp out starts `ramp_s` before the planned end, so a completed trial holds exactly
+`duration_s · 1000` ticks.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from contextlib import nullcontext
 from dataclasses import dataclass
 
 from app.core.controller import Controller
 from app.core.params import Fit
+from app.core.vocabulary import TrialStatus, XAxis
 from app.devices.backend import Backend
-from app.protocol.interp import periodic_interp
-from app.protocol.spec import TableTrajectory, TrialSpec
-from app.recording.records import ROW_FIELDS  # noqa: F401 - the row's column order, re-exported
+from app.protocol.spec import TrialSpec
+from app.recording.schema import ROW_FIELDS, descriptor
 from app.runtime.gc_pause import collector_paused
-from app.runtime.stream import HeelStrike, IlcOn, Progress, Safety, Subscriber, TrialEnd, TrialStart
+from app.runtime.row import build_row
+from app.runtime.stream import HeelStrike, IlcOn, Progress, Safety, Subscriber, TrialEnd, TrialStart, drop_row
 
-_NAN = float("nan")
-
-
-def _no_reference(t_s: float) -> float:
-    return _NAN
+__all__ = ["ROW_FIELDS", "StopRequest", "TrialResult", "run_trial"]
 
 
 class StopRequest:
@@ -60,6 +56,7 @@ class StopRequest:
 @dataclass(frozen=True)
 class TrialResult:
     status: str
+    """`app.core.vocabulary.TrialStatus`: completed, aborted or interrupted."""
     reason: str
     duration_s: float
     late_ticks: int
@@ -89,28 +86,21 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
     ilc_at = spec.ilc_on_at_s
     ilc_tick = int(round(ilc_at / dt)) if ilc_at is not None else -1
     traj = spec.trajectory
-    target_fn = traj.wrist_target_deg
-    # a table trajectory is interpolated here directly (compiled: a C call, not a Python method call)
-    table = isinstance(traj, TableTrajectory)
-    table_pct: tuple[float, ...] = traj.pct if isinstance(traj, TableTrajectory) else (0.0,)
-    table_deg: tuple[float, ...] = traj.wrist_deg if isinstance(traj, TableTrajectory) else (0.0,)
-    window_s = getattr(traj, "window_s", 10.0)
-    on_time, on_gait = spec.x_axis == "time", spec.x_axis == "gait"
+    target = traj.target_sampler()  # native samplers (app/protocol/interp.py): a C call per tick
+    reference = traj.reference_sampler()
+    window_s = traj.window_s
+    on_time, on_gait = spec.x_axis == XAxis.TIME, spec.x_axis == XAxis.GAIT
     record = sink.record
     read, write, show = backend.read, backend.write, backend.show_target
-    bench_reference = getattr(traj, "reference_at", None)  # benchtop tests only
-    bench = bench_reference is not None
-    reference_at: Callable[[float], float] = bench_reference if bench_reference is not None else _no_reference
-    ref = meas = _NAN
-    if bench:
-        set_reference, set_rig_reference, measured = (ctrl.set_reference, backend.set_benchtop_reference,
-                                                      backend.benchtop_measured)
+    set_rig_reference, rig_measured = backend.set_benchtop_reference, backend.benchtop_measured
+    nan = float("nan")
 
-    record(TrialStart(index, spec))
-    row = sink.row  # after TrialStart: a sink may bind its trial's writer there (RecorderSink)
+    start = TrialStart(index, spec, columns=descriptor(spec.x_axis, spec.mode))
+    record(start)
+    row = sink.rows_for(start) or drop_row
     clock.start()
     ctrl.start(0.0)
-    status, reason = "completed", ""
+    status, reason = TrialStatus.COMPLETED, ""
     late_ticks = 0
     stopping = False
     k = 0
@@ -124,7 +114,8 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
                 ctrl.report_lateness(late)
         if stop.reason is not None and not stopping:
             stopping = True
-            status, reason = ("interrupted" if stop.interrupted else "aborted"), stop.reason
+            status = TrialStatus.INTERRUPTED if stop.interrupted else TrialStatus.ABORTED
+            reason = stop.reason
             if stop.estop:
                 ctrl.estop(t, stop.reason)
             else:
@@ -135,45 +126,32 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
         if k == ilc_tick:
             ctrl.set_ilc(True)
             record(IlcOn(index, t))
-        if bench:
-            ref = reference_at(t)
-            set_reference(ref)
+        ref = reference.at(t)
+        ctrl.set_reference(ref)
+        has_reference = ref == ref  # NaN: no benchtop reference this tick
+        if has_reference:
             set_rig_reference(ref)
         s = read()
-        if bench:
-            meas = measured()
-        cmd = ctrl.step(t, s)  # a native call when compiled (a bound method in a local is not)
-        if bench:
+        meas = rig_measured() if has_reference else nan
+        out = ctrl.step(t, s)  # a native call when compiled (a bound method in a local is not)
+        if on_time:  # the target is a function of time; the display wraps it every window
             x = t % window_s
-            target = _NAN
-        elif on_time:
-            x = t % window_s
-            target = target_fn(t)
+            wrist_target = target.at(t)
         else:
-            x = cmd.gait_phase_pct if on_gait else cmd.stance_phase_pct
-            target = periodic_interp(x, table_pct, table_deg) if table else target_fn(x)
-        show(target)
-        rig = cmd.command
-        write(rig)
-        # one flat tuple of floats (compiled, the triples are C structs: no intermediate tuples; the flags
-        # as 1.0/0.0, which the recorder turns into numbers a third faster than bools)
-        da, dd, dq, dqd, ma, mc = (s.digit_angle_deg, cmd.digit_desired_deg, s.digit_torque_nm,
-                                   cmd.digit_torque_desired_nm, s.motor_angle_deg, rig.motor_angle_cmd_deg)
-        row((t, s.wrist_angle_deg, target, rig.wrist_torque_cmd_nm, cmd.ankle_angle_deg, cmd.ankle_desired_deg,
-             cmd.ankle_torque_nm, cmd.ankle_torque_desired_nm, da[0], da[1], da[2], dd[0], dd[1], dd[2],
-             dq[0], dq[1], dq[2], dqd[0], dqd[1], dqd[2], ma[0], ma[1], ma[2], mc[0], mc[1], mc[2],
-             cmd.gait_phase_pct, cmd.stance_phase_pct, x, 1.0 if cmd.heel_strike else 0.0,
-             1.0 if cmd.in_stance else 0.0, 1.0 if cmd.ilc_on else 0.0, 1.0 if cmd.haptics_on else 0.0,
-             1.0 if cmd.safe else 0.0, late, ref, meas))
-        if cmd.heel_strike:
+            x = out.gait_phase_pct if on_gait else out.stance_phase_pct
+            wrist_target = target.at(x)
+        show(wrist_target)
+        command = out.command
+        write(command)
+        row(build_row(t, s, out, command, wrist_target, x, late, ref, meas))
+        if out.heel_strike:
             record(HeelStrike(index, t, ctrl.gait.stride_s))
-        events = ctrl.safety.events
-        if events:
+        if ctrl.safety.events:
             for ev in ctrl.drain_events():
                 record(Safety(index, ev.t_s, ev.kind, ev.detail))
                 if ev.kind.startswith("watchdog") and not stopping:
                     stopping = True
-                    status, reason = "aborted", f"safety: {ev.detail}"
+                    status, reason = TrialStatus.ABORTED, f"safety: {ev.detail}"
         k += 1
         if k % 1000 == 0:
             record(Progress(index, k * dt, spec.duration_s))

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.runtime.trial import ROW_FIELDS
+from app.recording.schema import FIELD_INDEX
 
-COL = {name: i for i, name in enumerate(ROW_FIELDS)}
+COL = FIELD_INDEX
 """Index of each telemetry field in a row (`ROW_FIELDS` order)."""
 
 

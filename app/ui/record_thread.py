@@ -17,7 +17,7 @@ import threading
 import numpy as np
 
 from app.recording.sink import RecorderSink
-from app.runtime.stream import Record
+from app.runtime.stream import Record, TrialStart, drop_row
 
 _STOP = object()
 
@@ -54,6 +54,7 @@ class RecorderThread:
 
     def _run(self) -> None:
         sink = self.sink
+        row = drop_row
         while True:
             item = self._queue.get()
             if item is _STOP:
@@ -62,10 +63,11 @@ class RecorderThread:
                 continue
             try:
                 if isinstance(item, np.ndarray):
-                    row = sink.row
                     for r in item.tolist():
                         row(r)
                 else:
                     sink.record(item)
+                    if isinstance(item, TrialStart):
+                        row = sink.rows_for(item) or drop_row
             except Exception as exc:  # noqa: BLE001 — reported to the GUI, which aborts the trial
                 self.error = exc

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from app.protocol.spec import SineTrajectory, TrialSpec
+from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, EStop, StartTrial
-from app.runtime.control.client import ControlProcessError, ProcessControl, feed
+from app.runtime.control.client import ControlProcessError, Feeder, ProcessControl
 from app.runtime.control.process import EXIT_GUI_LOST
 from app.runtime.control.ring import TelemetryRing
 from app.runtime.memory import MemorySink
 from app.runtime.stream import Progress, Safety, TrialEnd, TrialStart
-from app.runtime.trial import ROW_FIELDS
 
 TIMEOUT_S = 30.0
 WRIST = ROW_FIELDS.index("wrist_torque_cmd_nm")
@@ -48,6 +48,17 @@ class CountingSink(MemorySink):
     def record(self, rec) -> None:
         super().record(rec)
         self.rows_at.append((rec, len(self.trials[-1]) if self.trials else 0))
+
+
+_FEEDERS: dict[int, Feeder] = {}
+
+
+def feed(items: list, sink) -> None:
+    """One Feeder per sink for the whole test (it keeps the trial's row writer between batches)."""
+    feeder = _FEEDERS.get(id(sink))
+    if feeder is None or feeder.sink is not sink:
+        feeder = _FEEDERS[id(sink)] = Feeder(sink)
+    feeder(items)
 
 
 def pump(link: ProcessControl, sink, until, timeout_s: float = TIMEOUT_S) -> None:

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from app.recording.recorder import SessionRecorder
-from app.recording.records import COLUMN_OFFSETS, COLUMNS, TrialAttrs
+from app.recording.records import TrialAttrs
+from app.recording.schema import COLUMN_OFFSETS, COLUMNS
 from app.recording.session_file import read_session, read_trial, resume_point
 
 ROOT = Path(__file__).resolve().parents[2]

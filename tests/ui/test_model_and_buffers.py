@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.protocol.loader import load_plan
-from app.runtime.trial import ROW_FIELDS
+from app.recording.schema import ROW_FIELDS
 from app.ui.live_buffer import COL, CycleTrace, RollingColumns
 from app.ui.live_status import LiveTrial, fmt_mmss
 from app.ui.session_model import SessionModel

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from app.protocol.loader import ProtocolError, load_plan
+from app.recording.schema import ROW_FIELDS
 from app.runtime.headless import run_command
 from app.runtime.setup import SessionSetup
-from app.runtime.trial import ROW_FIELDS
 from app.ui import theme
 from app.ui.live_buffer import COL
 from app.ui.participant import ParticipantWindow, y_range

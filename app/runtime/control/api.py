@@ -2,7 +2,7 @@
 
 The GUI sends plain-data commands; the control process owns the backend, the controller and the trial
 timeline, and sends back the record stream (`app.runtime.stream` records: TrialStart, IlcOn,
-HeelStrike, Safety, Progress, TrialEnd) plus one telemetry row per tick (`app.runtime.trial.ROW_FIELDS`
+HeelStrike, Safety, Progress, TrialEnd) plus one telemetry row per tick (`app.recording.schema.ROW_FIELDS`
 order) through a shared-memory ring. `poll()` returns what arrived since the last call as one list in
 stream order — records and blocks of rows interleaved exactly as the loop emitted them (each record is
 stamped with the ring's row count when it was emitted) — so feeding it to a `Subscriber` (the

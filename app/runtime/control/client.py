@@ -12,7 +12,7 @@ Usage (the GUI's side; the same calls as `app.runtime.control.inprocess.InProces
     link.send(StartTrial(i, spec)) # one trial at a time (RuntimeError while one runs)
     every frame (≥ 10 Hz, e.g. a 60 fps QTimer):
         for item in link.poll():   # records and (n, len(ROW_FIELDS)) row blocks, in stream order
-            ...                    # feed(items, recorder_sink) does the dispatch
+            ...                    # Feeder(recorder_sink)(items) does the dispatch
         if not link.alive(): ...   # red banner; call poll() once more to get the last rows and the
                                    # synthetic TrialEnd(status="interrupted") of the running trial
     link.send(Abort("participant uncomfortable")); link.send(EStop())
@@ -45,6 +45,7 @@ import numpy as np
 
 from app.core.params import DeviceParams
 from app.protocol.spec import TrialSpec
+from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
 from app.runtime.control.process import (
     CMD_SENT,
@@ -58,8 +59,7 @@ from app.runtime.control.process import (
 )
 from app.runtime.control.realtime import LATE_TICK_S
 from app.runtime.control.ring import DEFAULT_SECONDS, TelemetryRing, capacity_for
-from app.runtime.stream import Record, TrialEnd, TrialStart
-from app.runtime.trial import ROW_FIELDS
+from app.runtime.stream import Record, RowWriter, Subscriber, TrialEnd, TrialStart, drop_row
 
 _LATE = ROW_FIELDS.index("late_s")
 
@@ -83,15 +83,24 @@ def describe_exit(exitcode: int | None) -> str:
     return "it exited" if exitcode == 0 else f"it exited with code {exitcode}"
 
 
-def feed(items: list, sink) -> None:
-    """Hand `poll()`'s output to a `Subscriber` (records to `record`, each row to `row`)."""
-    row = sink.row
-    for item in items:
-        if isinstance(item, np.ndarray):
-            for r in item.tolist():
-                row(tuple(r))
-        else:
-            sink.record(item)
+class Feeder:
+    """Hands `poll()`'s output to a `Subscriber`, batch after batch: records to `record`, each row to
+    the writer the subscriber handed back for the trial (`rows_for`)."""
+
+    def __init__(self, sink: Subscriber) -> None:
+        self.sink = sink
+        self._row: RowWriter = drop_row
+
+    def __call__(self, items: list) -> None:
+        sink, row = self.sink, self._row
+        for item in items:
+            if isinstance(item, np.ndarray):
+                for r in item.tolist():
+                    row(tuple(r))
+            else:
+                sink.record(item)
+                if isinstance(item, TrialStart):
+                    row = self._row = sink.rows_for(item) or drop_row
 
 
 def keep_off_cpu(loop_affinity: str) -> str:

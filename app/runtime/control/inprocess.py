@@ -22,10 +22,11 @@ from collections import deque
 import numpy as np
 
 from app.core.params import DeviceParams
+from app.recording.schema import ROW_FIELDS
 from app.runtime.clock import PacedClock, VirtualClock
 from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
-from app.runtime.stream import Record, Safety, TrialEnd
-from app.runtime.trial import ROW_FIELDS, StopRequest, run_trial
+from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart
+from app.runtime.trial import StopRequest, run_trial
 
 
 class _QueueSink:
@@ -34,7 +35,13 @@ class _QueueSink:
     def __init__(self, out: deque) -> None:
         self.out = out
         self.dead = False
-        self.row = out.append
+
+    def rows_for(self, start: TrialStart) -> RowWriter:
+        return self._push
+
+    def _push(self, row: tuple) -> None:
+        if not self.dead:
+            self.out.append(row)
 
     def record(self, rec: Record) -> None:
         if not self.dead:
@@ -42,11 +49,6 @@ class _QueueSink:
 
     def silence(self) -> None:
         self.dead = True
-        self.row = _drop
-
-
-def _drop(row: tuple) -> None:
-    pass
 
 
 class InProcessControl(ControlLink):

@@ -54,7 +54,7 @@ from app.runtime.control.realtime import (
     apply_realtime_priority,
 )
 from app.runtime.control.ring import TelemetryRing
-from app.runtime.stream import Record, Safety, TrialEnd, TrialStart
+from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart
 from app.runtime.trial import StopRequest, run_trial
 
 # slots of the shared float64 link block (multiprocessing RawArray)
@@ -126,8 +126,10 @@ class LinkSink:
     def __init__(self, ring: TelemetryRing, out: RecordOut) -> None:
         self.ring = ring
         self.out = out
-        self.row = ring.push
         self.trial_started = False
+
+    def rows_for(self, start: TrialStart) -> RowWriter:
+        return self.ring.push
 
     def record(self, rec: Record) -> None:
         if isinstance(rec, TrialStart):
