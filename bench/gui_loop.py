@@ -197,7 +197,7 @@ def main() -> int:
 
     from app.core.params import Fit
     from app.protocol.spec import Plan
-    from app.recording.session_file import read_session, read_trial
+    from app.recording.reader import read_session, read_trial
     from app.runtime.control.api import ControlConfig
     from app.runtime.control.client import ProcessControl
     from app.runtime.control.process import TRIAL_WALL0

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from app.analysis.benchtop import BenchtopResult
+from app.analysis.benchtop_result import BenchtopResult
 from app.analysis.benchtop_tests import TRACE_HZ
 from app.analysis.frequency import bode_arrays
 from app.analysis.session import SessionAnalysis

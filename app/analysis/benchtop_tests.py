@@ -1,7 +1,7 @@
-"""The paper's five benchtop analyses (Sec. IV, Fig. 5), registered with the dispatch of benchtop.py.
+"""The paper's five benchtop analyses (Sec. IV, Fig. 5); `benchtop.py` maps each test name to one.
 
 Each reads the trial's datasets and its `benchtop_json` attribute (the test's segments; see
-docs/recording_format.md) with h5py, and returns a `BenchtopResult`:
+docs/recording_format.md) through `app.recording.reader`, and returns a `BenchtopResult`:
 
 - frequency responses (ankle_position_response, ankle_torque_response, wrist_torque_response): per
   3 s segment a sine fit of input and output at that frequency (`frequency.sweep_response`, over the
@@ -21,14 +21,12 @@ from __future__ import annotations
 
 import json
 
-import h5py
 import numpy as np
 
-from app.analysis.benchtop import BenchtopResult, register
+from app.analysis.benchtop_result import BenchtopResult
 from app.analysis.frequency import FrequencyPoint, bandwidth_hz, bode_arrays, sweep_response
-from app.analysis.recording import RecordingError, TrialInfo
 from app.analysis.static import static_accuracy
-from app.core import benchtop as bt
+from app.recording.reader import SessionFileError, TrialInfo, read_signals
 
 TRACE_HZ = 6.0
 """Fig. 5A shows each test's response to a 6 Hz input (the walking content's upper end, paper Sec. IV)."""
@@ -45,24 +43,23 @@ ANKLE_TORQUE_PCT = 12.0
 DIGITS = ("heel", "toe_lateral", "toe_medial")
 
 
-def _needs(*names: str):
-    def applies(info: TrialInfo) -> bool:
-        return all(n in info.datasets for n in ("time_s", "benchtop_reference", *names))
-    return applies
+_REFERENCE = ("time_s", "benchtop_reference")
+ANKLE_POSITION_READS = (*_REFERENCE, "ankle_angle_deg")
+ANKLE_TORQUE_READS = (*_REFERENCE, "digit_torque_nm")
+WRIST_TORQUE_READS = (*_REFERENCE, "benchtop_measured")
+WRIST_STATIC_READS = (*_REFERENCE, "wrist_torque_cmd_nm", "benchtop_measured")
+ANKLE_ACCURACY_READS = (*_REFERENCE, "digit_torque_nm", "benchtop_measured")
+"""The datasets each analysis reads."""
 
 
 def _read(path: str, info: TrialInfo, names: tuple[str, ...]) -> tuple[dict, dict[str, np.ndarray]]:
-    """The trial's `benchtop_json` and the committed rows of `time_s`, `benchtop_reference` and `names`."""
-    with h5py.File(path, "r") as f:
-        g = f["trials"][info.group]
-        raw = g.attrs.get("benchtop_json", "")
-        raw = raw.decode() if isinstance(raw, bytes) else str(raw)
-        if not raw:
-            raise RecordingError(f"trial {info.key}: no benchtop_json attribute (the test's segments); "
-                                 "was it recorded by a version without benchtop support?")
-        n = info.n_rows
-        data = {k: np.asarray(g[k][:n], dtype=float) for k in ("time_s", "benchtop_reference", *names)}
-    return json.loads(raw), data
+    """The trial's `benchtop_json` and the committed rows of the datasets `names`."""
+    if not info.benchtop_json:
+        raise SessionFileError(f"trial {info.key}: no benchtop_json attribute (the test's segments); "
+                               "was it recorded by a version without benchtop support?")
+    sig = read_signals(path, info, names)
+    data = {"time_s": sig.time_s, **{k: np.asarray(v, dtype=float) for k, v in sig.signals.items()}}
+    return json.loads(info.benchtop_json), data
 
 
 def _window(t: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
@@ -100,10 +97,9 @@ def _bandwidth_text(m: dict) -> str:
     return f"> {m['max_tested_hz']:g} Hz (not reached)" if bw is None else f"{bw:g} Hz"
 
 
-@register(bt.ANKLE_POSITION_RESPONSE)
 def ankle_position_response(path: str, info: TrialInfo) -> BenchtopResult:
     """Mid-air position response (Sec. IV-B): reference ankle angle → encoder ankle angle."""
-    test, d = _read(path, info, ("ankle_angle_deg",))
+    test, d = _read(path, info, ANKLE_POSITION_READS)
     t, u, y = d["time_s"], d["benchtop_reference"], d["ankle_angle_deg"]
     points = _sweep(test, t, u, y, info)
     m = _response_metrics(points)
@@ -112,13 +108,11 @@ def ankle_position_response(path: str, info: TrialInfo) -> BenchtopResult:
     return BenchtopResult(info, tuple(points), trace=_trace(test, t, u, y), units="deg", metrics=m,
                           targets=((f"position bandwidth > {POSITION_BANDWIDTH_MIN_HZ:g} Hz: {_bandwidth_text(m)}",
                                     met),))
-ankle_position_response.applies = _needs("ankle_angle_deg")  # type: ignore[attr-defined]
 
 
-@register(bt.ANKLE_TORQUE_RESPONSE)
 def ankle_torque_response(path: str, info: TrialInfo) -> BenchtopResult:
     """Rigid-frame torque response (Sec. IV-A): reference digit torque → each digit's strain gauge."""
-    test, d = _read(path, info, ("digit_torque_nm",))
+    test, d = _read(path, info, ANKLE_TORQUE_READS)
     t, u, gauges = d["time_s"], d["benchtop_reference"], d["digit_torque_nm"]
     per_digit = [_sweep(test, t, u, gauges[:, i], info) for i in range(3)]
     metrics: dict[str, float | None] = {}
@@ -147,13 +141,11 @@ def ankle_torque_response(path: str, info: TrialInfo) -> BenchtopResult:
     trace = _trace(test, t, u, gauges[:, worst])
     return BenchtopResult(info, tuple(per_digit[worst]), trace=trace, units="N·m", notes=notes,
                           metrics=metrics, targets=targets)
-ankle_torque_response.applies = _needs("digit_torque_nm")  # type: ignore[attr-defined]
 
 
-@register(bt.WRIST_TORQUE_RESPONSE)
 def wrist_torque_response(path: str, info: TrialInfo) -> BenchtopResult:
     """Open-loop wrist torque response on the F/T sensor (Sec. IV-C): reference → sensor torque."""
-    test, d = _read(path, info, ("benchtop_measured",))
+    test, d = _read(path, info, WRIST_TORQUE_READS)
     t, u, y = d["time_s"], d["benchtop_reference"], d["benchtop_measured"]
     points = _sweep(test, t, u, y, info)
     m = _response_metrics(points)
@@ -166,7 +158,6 @@ def wrist_torque_response(path: str, info: TrialInfo) -> BenchtopResult:
               "as the paper saw)") if rising else "magnitude does not rise toward the highest frequency",)
     return BenchtopResult(info, tuple(points), trace=_trace(test, t, u, y), units="N·m", metrics=m,
                           targets=targets, notes=notes)
-wrist_torque_response.applies = _needs("benchtop_measured")  # type: ignore[attr-defined]
 
 
 def _steady_means(test: dict, t: np.ndarray, signals: list[np.ndarray], info: TrialInfo) -> list[np.ndarray]:
@@ -183,10 +174,9 @@ def _steady_means(test: dict, t: np.ndarray, signals: list[np.ndarray], info: Tr
     return [np.asarray(o) for o in out]
 
 
-@register(bt.WRIST_STATIC_TORQUE)
 def wrist_static_torque(path: str, info: TrialInfo) -> BenchtopResult:
     """Static wrist torque accuracy (Sec. IV-C): commanded torque against the hanging masses' torque."""
-    test, d = _read(path, info, ("wrist_torque_cmd_nm", "benchtop_measured"))
+    test, d = _read(path, info, WRIST_STATIC_READS)
     commanded, known = _steady_means(test, d["time_s"], [d["wrist_torque_cmd_nm"], d["benchtop_measured"]], info)
     acc = static_accuracy(known, commanded)
     dirs = np.array([s["direction"] for s in test["segments"]])
@@ -204,13 +194,11 @@ def wrist_static_torque(path: str, info: TrialInfo) -> BenchtopResult:
                           notes=(f"{acc.n} steps: {len(test['values'])} masses × {test['repeats']} × "
                                  f"{'/'.join(test['directions'])}; steady state = last {test['average_last_s']:g} s "
                                  "of each step",))
-wrist_static_torque.applies = _needs("wrist_torque_cmd_nm", "benchtop_measured")  # type: ignore[attr-defined]
 
 
-@register(bt.ANKLE_TORQUE_ACCURACY)
 def ankle_torque_accuracy(path: str, info: TrialInfo) -> BenchtopResult:
     """Strain-gauge measurement error against known applied torques (Sec. IV-A)."""
-    test, d = _read(path, info, ("digit_torque_nm", "benchtop_measured"))
+    test, d = _read(path, info, ANKLE_ACCURACY_READS)
     t, gauges, known = d["time_s"], d["digit_torque_nm"], d["benchtop_measured"]
     avg = float(test["average_last_s"])
     rows = np.zeros(t.shape, dtype=bool)
@@ -237,4 +225,3 @@ def ankle_torque_accuracy(path: str, info: TrialInfo) -> BenchtopResult:
                           static_points=(np.repeat(known[keep], 3), gauges[keep].ravel()),
                           notes=("every gauge sample of the steady-state windows, all three digits "
                                  f"(last {avg:g} s of each step)",))
-ankle_torque_accuracy.applies = _needs("digit_torque_nm", "benchtop_measured")  # type: ignore[attr-defined]

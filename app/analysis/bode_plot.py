@@ -7,7 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from app.analysis.benchtop import BenchtopResult
+from app.analysis.benchtop_result import BenchtopResult
 from app.analysis.frequency import BANDWIDTH_MAGNITUDE_DB, BANDWIDTH_PHASE_LAG_DEG, bode_arrays
 
 

@@ -64,7 +64,7 @@ def write_figures(a: SessionAnalysis, out_dir: str, progress: Callable[[str], No
             save(
                 cycle_traces(r),
                 out_dir,
-                f"cycles_{safe_stem(r.info.group)}",
+                f"cycles_{safe_stem(r.info.name)}",
                 f"{r.info.key}: per-cycle traces of the last {len(r.cycles)} cycles (like {fig_no})",
             )
         )
@@ -79,13 +79,13 @@ def write_figures(a: SessionAnalysis, out_dir: str, progress: Callable[[str], No
                 save(
                     trace_figure(b),
                     out_dir,
-                    f"fig5_trace_{safe_stem(b.info.group)}",
+                    f"fig5_trace_{safe_stem(b.info.name)}",
                     f"{b.info.key}: sample trace (like Fig. 5A)",
                 )
             )
     for b in static_results(bench):
         saved.append(
-            save(static_figure(b), out_dir, f"static_{safe_stem(b.info.group)}",
+            save(static_figure(b), out_dir, f"static_{safe_stem(b.info.name)}",
                  f"{b.info.key}: measured against known torques (paper Sec. IV static accuracy)")
         )
     return saved

@@ -36,10 +36,6 @@ class SineFit:
     def phase_deg(self) -> float:
         return math.degrees(self.phase_rad)
 
-    def evaluate(self, time_s: np.ndarray) -> np.ndarray:
-        w = 2.0 * math.pi * self.frequency_hz
-        return self.offset + self.amplitude * np.sin(w * np.asarray(time_s, dtype=float) + self.phase_rad)
-
 
 def fit_sine(time_s: np.ndarray, y: np.ndarray, frequency_hz: float) -> SineFit:
     """Least-squares fit of offset, amplitude and phase of a sine of known frequency.

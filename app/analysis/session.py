@@ -1,7 +1,7 @@
 """Analyse every trial of a session: decide what each trial is, run its analysis, collect outcomes.
 
 Input errors that stop the whole run (exit 2 in `teleop analyze`) raise `AnalysisInputError`:
-the file is not a session recording (RecordingError), no trial completed, or no trial could be
+the file is not a session recording (SessionFileError) or holds no trials, no trial completed, or no trial could be
 analysed because every candidate was unusable (e.g. too short for 30 s of cycles). A single unusable
 trial is an outcome, not an error; so are trials of a kind not analysed here (seated/standing
 training, benchtop tests without a registered analyser): a session holding only those is listed,
@@ -14,10 +14,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from app.analysis import benchtop, walking
-from app.analysis.benchtop import BenchtopResult
-from app.analysis.recording import RecordingError, SessionInfo, TrialInfo, read_session_info
+from app.analysis.benchtop_result import BenchtopResult
 from app.analysis.stats import Thresholds
 from app.analysis.walking import WalkingResult
+from app.core.vocabulary import TrialStatus
+from app.recording.reader import SessionFileError, SessionInfo, TrialInfo, read_session
 
 ANALYSED, EXCLUDED, NOT_ANALYSED = "analysed", "excluded", "not_analysed"
 
@@ -51,7 +52,7 @@ class SessionAnalysis:
 
 def _flags(info: TrialInfo) -> list[str]:
     flags = []
-    if info.status != "completed":
+    if info.status != TrialStatus.COMPLETED:
         reason = f": {info.reason}" if info.reason else ""
         flags.append(f"{info.status}{reason}")
     return flags
@@ -62,19 +63,22 @@ def analyse_session(
 ) -> SessionAnalysis:
     """Read the session file and analyse each trial that counts (the latest group per block/trial)."""
     try:
-        session = read_session_info(path)
-    except RecordingError as exc:
+        session = read_session(path)
+    except SessionFileError as exc:
         raise AnalysisInputError(str(exc)) from exc
-    if not any(t.status == "completed" for t in session.trials):
-        statuses = ", ".join(sorted({t.status for t in session.trials}))
+    trials = session.counted
+    if not trials:
+        raise AnalysisInputError(f"{path}: the session holds no trials (group /trials is missing or empty)")
+    if not any(t.status == TrialStatus.COMPLETED for t in trials):
+        statuses = ", ".join(sorted({t.status for t in trials}))
         raise AnalysisInputError(
-            f"{path}: no completed trial in this session ({len(session.trials)} trial(s): {statuses}); "
+            f"{path}: no completed trial in this session ({len(trials)} trial(s): {statuses}); "
             "nothing comparable to analyse"
         )
     prepared: dict[str, walking.Prepared] = {}
     outcomes: dict[str, TrialOutcome] = {}
-    n = len(session.trials)
-    for i, info in enumerate(session.trials, 1):
+    n = len(trials)
+    for i, info in enumerate(trials, 1):
         progress(f"reading trial {i}/{n}: {info.key} ({info.mode}, {info.posture})")
         flags = _flags(info)
         if benchtop.is_benchtop(info):
@@ -100,7 +104,7 @@ def analyse_session(
         if res.excluded_safe:
             flags.append(f"{res.excluded_safe} cycle(s) in the safe state left out")
         outcomes[group] = TrialOutcome(p.info, ANALYSED, "; ".join(flags), tuple(flags), walking=res)
-    ordered = tuple(outcomes[t.group] for t in session.trials)
+    ordered = tuple(outcomes[t.group] for t in trials)
     if not any(o.state == ANALYSED for o in ordered):
         if any(o.state == EXCLUDED for o in ordered):
             raise AnalysisInputError(f"{path}: no trial could be analysed ({_why_none(ordered)})")
@@ -114,7 +118,7 @@ def _benchtop_outcome(path: str, info: TrialInfo, flags: list[str]) -> TrialOutc
         return TrialOutcome(info, NOT_ANALYSED, benchtop.NOT_AVAILABLE, tuple(flags))
     try:
         result = fn(path, info)
-    except (ValueError, RecordingError) as exc:
+    except (ValueError, SessionFileError) as exc:
         return TrialOutcome(info, EXCLUDED, f"benchtop analysis failed: {exc}", tuple(flags))
     return TrialOutcome(info, ANALYSED, "; ".join(flags), tuple(flags), benchtop=result)
 

@@ -1,6 +1,6 @@
 """`summary.json`: the session's metadata and one record per trial (schema in docs/analysis.md).
 
-Every trial record has the keys of issue 5's schema — block, trial, mode, haptics, status, cycles,
+Every trial record has the keys of the schema in docs/analysis.md — block, trial, mode, haptics, status, cycles,
 wrist_rms_deg {mean, sd}, ankle_rms_deg {mean, sd} | null, ankle_torque_rms_pct {mean, sd} | null,
 p_wrist, p_ankle — plus documented extras (analysis state, note, per-cycle values, benchtop results).
 Non-finite numbers are written as null.
@@ -42,7 +42,7 @@ def trial_record(o: TrialOutcome) -> dict[str, Any]:
         "analysis": o.state,
         "note": o.note,
         "flags": list(o.flags),
-        "group": info.group,
+        "group": info.name,
         "kind": info.kind,
         "posture": info.posture,
         "x_axis": info.x_axis,

@@ -24,12 +24,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.analysis.recording import RecordingError, TrialInfo, TrialSignals, read_trial_signals
 from app.analysis.segmentation import WINDOW_S, Cycle, cycles_in_last, find_cycles
 from app.analysis.stats import MeanSd, Thresholds, mean_sd, p_less_than
 from app.analysis.tracking import cycle_max, cycle_rms, resample_cycles
+from app.core.vocabulary import WALKING_MODES, Mode, Posture
+from app.recording.reader import SessionFileError, TrialInfo, TrialSignals, read_signals
 
-WALKING_MODES = ("position", "torque")
+WALKING_SIGNALS = (
+    "wrist_angle_deg",
+    "wrist_desired_deg",
+    "wrist_torque_cmd_nm",
+    "ankle_angle_deg",
+    "ankle_desired_deg",
+    "ankle_torque_nm",
+    "ankle_torque_desired_nm",
+    "heel_strike",
+    "in_stance",
+)
+"""The 1 kHz datasets the walking analysis reads (besides `time_s`; `safe` is read when recorded)."""
 MIN_CYCLES = 2
 """A t-test needs at least two per-cycle values."""
 _TICK_TOLERANCE_S = 0.002
@@ -47,7 +59,7 @@ TRACE_SIGNALS = (
 
 def is_walking(info: TrialInfo) -> bool:
     """A walking trial in position or torque control: the trials Sec. V-C analyses."""
-    return info.posture == "walking" and info.mode in WALKING_MODES
+    return info.posture == Posture.WALKING and info.mode in WALKING_MODES
 
 
 def comparison_group(info: TrialInfo) -> str:
@@ -81,8 +93,8 @@ class Excluded:
 def prepare(path: str, info: TrialInfo) -> Prepared | Excluded:
     """Read the last 30 s of a walking trial and find its usable cycles."""
     try:
-        sig = read_trial_signals(path, info, last_s=WINDOW_S)
-    except RecordingError as exc:
+        sig = read_signals(path, info, WALKING_SIGNALS, optional=("safe",), last_s=WINDOW_S)
+    except SessionFileError as exc:
         return Excluded(info, f"unreadable: {exc}")
     held = sig.recorded_s + _tick_s(sig.time_s)
     if held < WINDOW_S - _TICK_TOLERANCE_S:
@@ -158,7 +170,7 @@ def analyse(prepared: Prepared, n_cycles: int, thresholds: Thresholds) -> Walkin
     wrist = cycle_rms(sig["wrist_desired_deg"], sig["wrist_angle_deg"], cycles, part)
     ankle = torque_pct = None
     torque_max = cycle_max(sig["ankle_torque_nm"], cycles)
-    if info.mode == "position":
+    if info.mode == Mode.POSITION:
         ankle = cycle_rms(sig["ankle_desired_deg"], sig["ankle_angle_deg"], cycles, "cycle")
         p_ankle = p_less_than(ankle, thresholds.ankle_deg)
     else:

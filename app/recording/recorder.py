@@ -27,6 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from app.recording.reader import read_session, writer_identity
 from app.recording.records import (
     COLUMN_OFFSETS,
     COLUMNS,
@@ -42,7 +43,6 @@ from app.recording.records import (
     column_units,
     now_iso,
 )
-from app.recording.session_file import read_session, writer_identity
 
 EVENT_DTYPE = np.dtype(
     [("t_s", "<f8"), ("kind", h5py.string_dtype("utf-8")), ("detail", h5py.string_dtype("utf-8"))]

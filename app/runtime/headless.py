@@ -44,8 +44,8 @@ def _backend(name: str, seed: int, plan: Plan, fit: Fit):
 def prepare(args: argparse.Namespace):
     """Plan, trial indices, recorder, fit and seed, from a protocol or from `--resume FILE` (the rules
     are the GUI's: `app.runtime.setup.resolve`)."""
+    from app.recording.reader import SessionFileError
     from app.recording.recorder import RecorderError, SessionMeta, SessionRecorder
-    from app.recording.session_file import SessionFileError
 
     if not args.resume and not args.protocol:
         raise BadInput("give a PROTOCOL file to run, or --resume FILE")

@@ -16,9 +16,9 @@ from typing import Protocol
 from app import __version__
 from app.core.params import Fit, ParameterError
 from app.protocol.spec import Plan
+from app.recording.reader import SessionFileError, read_session, resume_point
 from app.recording.recorder import RecorderError, SessionRecorder
 from app.recording.records import SessionMeta, now_iso
-from app.recording.session_file import SessionFileError, read_session, resume_point
 from app.runtime.control.api import ControlStatus
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_TRIAL_FAILED, EXIT_SIGINT = 0, 2, 3, 130

@@ -1,4 +1,4 @@
-"""The benchtop dispatch point: a registered analyser's results reach summary.json, the figures
+"""The benchtop dispatch point: an analyser's results reach summary.json, the figures
 and the report (what the benchtop issue will plug into)."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from app.analysis import benchtop
-from app.analysis.benchtop import BenchtopResult
+from app.analysis.benchtop_result import BenchtopResult
 from app.analysis.command import analyze_main
 from app.analysis.frequency import sweep_response
 from app.analysis.static import static_accuracy
@@ -39,7 +39,7 @@ def _first_order_analyser(path, info):
 
 @pytest.fixture
 def registered(monkeypatch):
-    monkeypatch.setitem(benchtop._ANALYSERS, "wrist_torque_response", _first_order_analyser)
+    monkeypatch.setitem(benchtop.ANALYSERS, "wrist_torque_response", benchtop.Analyser(_first_order_analyser))
 
 
 def test_registered_benchtop_analyser_feeds_summary_figures_and_report(tmp_path, registered, capsys):

@@ -169,7 +169,7 @@ def test_a_rerun_trial_replaces_the_earlier_group(tmp_path):
         ),
     )
     a = analyse_session(path, Thresholds())
-    assert [o.info.group for o in a.outcomes] == ["001_pos__a"]
+    assert [o.info.name for o in a.outcomes] == ["001_pos__a"]
     assert a.session.superseded_groups == ("000_pos__a",)
 
 

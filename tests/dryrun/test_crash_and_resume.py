@@ -13,7 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from app.recording.session_file import read_session
+from app.recording.reader import read_session
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "protocols" / "demo.yaml"

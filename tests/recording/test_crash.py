@@ -14,9 +14,9 @@ import h5py
 import numpy as np
 import pytest
 
+from app.recording.reader import read_session, read_trial, resume_point
 from app.recording.recorder import SessionRecorder
 from app.recording.records import COLUMN_OFFSETS, COLUMNS, TrialAttrs
-from app.recording.session_file import read_session, read_trial, resume_point
 
 ROOT = Path(__file__).resolve().parents[2]
 N_FLOATS = 30  # the float scalars but time_s and late_s: 28 before the five bools, 2 benchtop ones at the end

@@ -9,9 +9,9 @@ import h5py
 import numpy as np
 import pytest
 
+from app.recording.reader import read_session, read_trial
 from app.recording.recorder import ROW_FIELDS, ROW_LEN, RecorderError, SessionRecorder, TrialWriter
 from app.recording.records import COLUMN_OFFSETS, COLUMNS, FORMAT_NAME, SessionMeta, TrialAttrs
-from app.recording.session_file import read_session, read_trial
 
 META = SessionMeta(
     participant="P07",

@@ -14,7 +14,7 @@ import h5py
 import numpy as np
 import pytest
 
-from app.recording.session_file import SessionFileError, read_session
+from app.recording.reader import SessionFileError, read_session
 from app.runtime.headless import run_command
 from app.ui.main import gui_command
 from tests.ui.conftest import gui_args, run_args

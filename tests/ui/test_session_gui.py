@@ -10,7 +10,7 @@ import numpy as np
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QApplication
 
-from app.recording.session_file import read_session
+from app.recording.reader import read_session
 from app.ui import dialogs
 from app.ui.runner import QUIT_REASON
 

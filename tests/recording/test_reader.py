@@ -10,9 +10,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from app.recording.recorder import SessionRecorder
-from app.recording.records import SessionMeta, TrialAttrs
-from app.recording.session_file import (
+from app.recording.reader import (
     SessionFileError,
     SessionInfo,
     TrialInfo,
@@ -21,6 +19,8 @@ from app.recording.session_file import (
     writer_alive,
     writer_identity,
 )
+from app.recording.recorder import SessionRecorder
+from app.recording.records import SessionMeta, TrialAttrs
 
 
 def test_a_file_that_is_not_hdf5_gives_a_clear_error(tmp_path: Path) -> None:
@@ -56,8 +56,7 @@ def test_missing_path_and_folder(tmp_path: Path) -> None:
 
 def _trial(number: int, key: str, status: str) -> TrialInfo:
     block, trial = key.split("/")
-    return TrialInfo(f"/trials/{number:03d}_{block}__{trial}", number, 0, block, trial, status, status, "", 0,
-                     0.0, 300.0)
+    return TrialInfo(f"/trials/{number:03d}_{block}__{trial}", number, block, trial, status, status)
 
 
 def test_resume_point_is_the_first_trial_whose_latest_group_is_not_completed() -> None:
