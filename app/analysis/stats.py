@@ -1,8 +1,8 @@
 """Perception thresholds and the one-sided one-sample t-tests against them (paper Sec. IV, V-C).
 
 Default thresholds:
-- wrist proprioception: 1.33°, the most demanding value of the literature range 1.33–4.64° (DESIGN.md
-  §6). A trial whose wrist error is significantly below 1.33° is below every published wrist
+- wrist proprioception: 1.33°, the most demanding value of the literature range 1.33–4.64°.
+  A trial whose wrist error is significantly below 1.33° is below every published wrist
   proprioceptive error, so a "pass" cannot come from picking a lenient value. The paper does not say
   which value in the range it used; to compare with a less demanding one, pass `--thresholds`.
 - ankle proprioception: 2.3° (paper Sec. IV, ref. [46]).

@@ -1,5 +1,4 @@
-"""The benchtop dispatch point: an analyser's results reach summary.json, the figures
-and the report (what the benchtop issue will plug into)."""
+"""The benchtop dispatch table: an analyser's results reach summary.json, the figures and the report."""
 
 from __future__ import annotations
 
