@@ -6,7 +6,8 @@
 - `resume_point(info, plan_keys)`: where `teleop run --resume` continues.
 - `read_signals(path, trial, names, last_s=...)`: a trial's committed 1 kHz rows (optionally only its
   last seconds); `read_events(path, trial)`: its committed events; `read_trial`: both, every dataset.
-- `writer_identity()` / `writer_alive(identity)`: who records a file, and whether that process lives.
+- `writer_identity()` / `writer_alive(identity)`: who records a file, and whether that process lives
+  (from `liveness.py`); the returned types are in `session_info.py`. Import them all from here.
 
 Only the first `n_rows` rows and `n_events` events of a trial are part of the recording ("Crash
 safety" in the format document); everything here returns exactly those. Every problem with the file
@@ -18,18 +19,21 @@ from __future__ import annotations
 import math
 import os
 import re
-import socket
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import NamedTuple
 
 import h5py
 import numpy as np
 
 from app.core.vocabulary import TrialStatus
+from app.recording.liveness import writer_alive, writer_identity
 from app.recording.records import COLUMNS, EVENTS_DATASET, FORMAT_NAME, FORMAT_VERSION, TRIALS_GROUP
+from app.recording.session_info import Event, SessionInfo, TrialInfo, TrialSignals, as_int
+
+__all__ = ["Event", "SessionFileError", "SessionInfo", "TrialInfo", "TrialSignals", "group_number",
+           "read_events", "read_session", "read_signals", "read_trial", "resume_point", "writer_alive",
+           "writer_identity"]
 
 _GROUP_RE = re.compile(r"^(\d{3,})_")
 _BOOL_COLUMNS = frozenset(c.name for c in COLUMNS if c.kind == "bool")
@@ -43,192 +47,6 @@ class SessionFileError(Exception):
     message says what is wrong and what to do."""
 
 
-# ---- who is writing ---------------------------------------------------------------------------
-
-
-def _proc_start_ticks(pid: int) -> str:
-    """Start time of a process in clock ticks since boot (Linux), '' where unknown."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return ""
-    fields = stat[stat.rfind(")") + 2 :].split()
-    return fields[19] if len(fields) > 19 else ""
-
-
-def writer_identity() -> str:
-    """`host pid start` of this process, stored in the root attribute `writer` while recording."""
-    pid = os.getpid()
-    return f"{socket.gethostname()} {pid} {_proc_start_ticks(pid)}".strip()
-
-
-def writer_alive(identity: str) -> bool:
-    """Whether the process named by a `writer` attribute still runs (on this host; other hosts: no)."""
-    parts = identity.split()
-    if len(parts) < 2 or parts[0] != socket.gethostname() or not parts[1].isdigit():
-        return False
-    pid = int(parts[1])
-    if pid == os.getpid():
-        return True
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except FileNotFoundError:
-        return False
-    except OSError:
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:
-            return True
-        return True
-    if stat[stat.rfind(")") + 2 :].split()[:1] in (["Z"], ["X"]):
-        return False  # a zombie has stopped writing
-    return len(parts) < 3 or parts[2] == _proc_start_ticks(pid)
-
-
-# ---- what is in the file ------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TrialInfo:
-    """One trial group as recorded: its attributes, committed counts and event counts (no 1 kHz data)."""
-
-    group: str
-    """Full HDF5 path, e.g. `/trials/003_walking-training__passive`."""
-    number: int
-    """The group's sequence number NNN (recording order)."""
-    block: str
-    trial: str
-    status: str
-    """completed | aborted | interrupted, or running while its writer is alive (a `TrialStatus`)."""
-    recorded_status: str = ""
-    """The `status` attribute as stored (`running` after a crash)."""
-    reason: str = ""
-    """Why it was aborted or interrupted (for a crashed trial: that the recorder stopped)."""
-    n_rows: int = 0
-    """Committed rows; rows beyond this (only after a crash) are not part of the recording."""
-    n_events: int = 0
-    """Committed events."""
-    index: int = -1
-    """Order of the trial in the plan."""
-    kind: str = ""
-    mode: str = ""
-    haptics: bool = False
-    posture: str = ""
-    x_axis: str = ""
-    trajectory: str = ""
-    planned_duration_s: float = math.nan
-    duration_s: float = math.nan
-    ilc_on_at_s: float = math.nan
-    late_ticks: int = 0
-    benchtop_json: str = ""
-    """A benchtop test's trajectory as JSON, empty in every other trial."""
-    datasets: tuple[str, ...] = ()
-    """Names of the group's datasets, sorted."""
-    event_counts: Mapping[str, int] = field(default_factory=dict)
-    """Number of committed events of each kind."""
-
-    @property
-    def name(self) -> str:
-        """The group's name under /trials, e.g. `003_walking-training__passive`."""
-        return self.group.rsplit("/", 1)[-1]
-
-    @property
-    def key(self) -> str:
-        return f"{self.block}/{self.trial}"
-
-    @property
-    def safety_event_count(self) -> int:
-        return sum(n for kind, n in self.event_counts.items() if kind.startswith("safety:"))
-
-
-@dataclass(frozen=True)
-class SessionInfo:
-    """A session file's root attributes and all its trial groups in recording order."""
-
-    path: str
-    attrs: Mapping[str, object]
-    session_status: str
-    """As stored, except `running` with no live writer is reported as `interrupted`."""
-    writer_alive: bool
-    trials: tuple[TrialInfo, ...]
-
-    def _text(self, name: str) -> str:
-        return str(self.attrs.get(name, ""))
-
-    @property
-    def participant(self) -> str:
-        return self._text("participant")
-
-    @property
-    def protocol_name(self) -> str:
-        return self._text("protocol_name")
-
-    @property
-    def protocol_yaml(self) -> str:
-        return self._text("protocol_yaml")
-
-    @property
-    def software_version(self) -> str:
-        return self._text("software_version")
-
-    @property
-    def start_time(self) -> str:
-        return self._text("start_time")
-
-    @property
-    def backend(self) -> str:
-        return self._text("backend")
-
-    @property
-    def realtime_priority(self) -> str:
-        return self._text("realtime_priority")
-
-    @property
-    def seed(self) -> int:
-        return _int(self.attrs.get("seed", -1), -1)
-
-    @property
-    def format_version(self) -> int:
-        return _int(self.attrs.get("format_version", -1), -1)
-
-    def latest(self, key: str) -> TrialInfo | None:
-        """The group that counts for `block/trial`: the last one recorded."""
-        found = None
-        for t in self.trials:
-            if t.key == key:
-                found = t
-        return found
-
-    @property
-    def counted(self) -> tuple[TrialInfo, ...]:
-        """The trials that count, in recording order: the latest group of each block/trial."""
-        latest = {t.key: t for t in self.trials}
-        return tuple(t for t in self.trials if latest[t.key] is t)
-
-    @property
-    def superseded_groups(self) -> tuple[str, ...]:
-        """Names of groups replaced by a later re-run of the same block/trial (not analysed)."""
-        latest = {t.key: t for t in self.trials}
-        return tuple(t.name for t in self.trials if latest[t.key] is not t)
-
-    @property
-    def late_ticks(self) -> int:
-        """Late ticks over the trials that count."""
-        return sum(t.late_ticks for t in self.counted)
-
-    @property
-    def safety_events(self) -> dict[str, int]:
-        """Safety events by kind over the trials that count."""
-        total: Counter[str] = Counter()
-        for t in self.counted:
-            for kind, n in t.event_counts.items():
-                if kind.startswith("safety:"):
-                    total[kind] += n
-        return dict(sorted(total.items()))
-
-
 def _text(value: object) -> str:
     if isinstance(value, bytes):
         return value.decode("utf-8", "replace")
@@ -237,19 +55,11 @@ def _text(value: object) -> str:
     return str(value)
 
 
-def _int(value: object, default: int) -> int:
-    try:
-        return int(value)  # type: ignore[call-overload]
-    except (TypeError, ValueError):
-        return default
-
-
 def _float(value: object) -> float:
     try:
         return float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         return math.nan
-
 
 def _attr(obj: h5py.HLObject, name: str, default: object) -> object:
     value = obj.attrs.get(name, default)
@@ -310,7 +120,7 @@ def _committed(g: h5py.Group, dataset: str, count_attr: str) -> int:
     length = int(g[dataset].shape[0])
     if count_attr not in g.attrs:
         return length
-    return max(0, min(length, _int(g.attrs[count_attr], length)))
+    return max(0, min(length, as_int(g.attrs[count_attr], length)))
 
 
 def _event_counts(g: h5py.Group, n: int) -> dict[str, int]:
@@ -349,7 +159,7 @@ def _trial_info(g: h5py.Group, alive: bool) -> TrialInfo:
         reason=reason,
         n_rows=_committed(g, "time_s", "n_rows"),
         n_events=n_events,
-        index=_int(_attr(g, "index", -1), -1),
+        index=as_int(_attr(g, "index", -1), -1),
         kind=str(_attr(g, "kind", "")),
         mode=str(_attr(g, "mode", "")),
         haptics=bool(_attr(g, "haptics", False)),
@@ -359,7 +169,7 @@ def _trial_info(g: h5py.Group, alive: bool) -> TrialInfo:
         planned_duration_s=_float(_attr(g, "planned_duration_s", math.nan)),
         duration_s=_float(_attr(g, "duration_s", math.nan)),
         ilc_on_at_s=_float(_attr(g, "ilc_on_at_s", math.nan)),
-        late_ticks=_int(_attr(g, "late_ticks", 0), 0),
+        late_ticks=as_int(_attr(g, "late_ticks", 0), 0),
         benchtop_json=str(_attr(g, "benchtop_json", "")),
         datasets=tuple(sorted(k for k, v in g.items() if isinstance(v, h5py.Dataset))),
         event_counts=_event_counts(g, n_events),
@@ -401,37 +211,7 @@ def resume_point(info: SessionInfo, plan_keys: Sequence[str]) -> int:
             return i
     return len(plan_keys)
 
-
 # ---- a trial's rows and events -----------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TrialSignals:
-    """Committed 1 kHz rows of one trial from `start_row` to the end: float64 or bool arrays."""
-
-    start_row: int
-    first_time_s: float
-    """`time_s` of the trial's first row (NaN if the trial holds no rows)."""
-    last_time_s: float
-    """`time_s` of the trial's last committed row: the end of what the trial holds."""
-    time_s: np.ndarray
-    signals: dict[str, np.ndarray]
-    """Dataset name → (N,) or (N, 3) array, for each name asked for (and each optional one present)."""
-
-    @property
-    def recorded_s(self) -> float:
-        return 0.0 if not math.isfinite(self.first_time_s) else self.last_time_s - self.first_time_s
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.time_s if name == "time_s" else self.signals[name]
-
-
-class Event(NamedTuple):
-    """One row of a trial's `events` table."""
-
-    t_s: float
-    kind: str
-    detail: str
 
 
 def _group(f: h5py.File, path: PathLike, trial: TrialInfo | str) -> h5py.Group:
