@@ -9,10 +9,10 @@ import h5py
 import numpy as np
 import pytest
 
+from app.recording.reader import read_session, read_trial
 from app.recording.recorder import RecorderError, SessionRecorder, TrialWriter
 from app.recording.records import FORMAT_NAME, SessionMeta, TrialAttrs
 from app.recording.schema import COLUMN_OFFSETS, COLUMNS, ROW_FIELDS, ROW_LEN
-from app.recording.session_file import read_session, read_trial
 
 META = SessionMeta(
     participant="P07",
