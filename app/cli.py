@@ -5,6 +5,7 @@
     teleop run --resume FILE              continue a session from its first trial not completed
     teleop analyze SESSION.h5 ...         the paper's analysis: table, summary.json, figures, report
     teleop gui ...                        the session GUI (experimenter + participant windows)
+    teleop rig check|serve|zero ...       rig files, the target emulator, zeroing (docs/hardware.md)
 
 Exit codes: 0 success; 2 bad input (the message says what to fix); 3 a trial was aborted or
 interrupted; 130 stopped by Ctrl+C.
@@ -64,6 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--control", choices=("auto", "process", "inprocess"), default="auto",
                    help="where the 1 kHz loop runs: its own process (default) or a thread (debugging)")
     _add_fit_args(g)
+
+    from app.devices.rig_cli import add_rig_parser
+
+    add_rig_parser(sub)
 
     d = sub.add_parser("demo", help="the 2-minute demo protocol on the simulated rig (GUI, or headless)")
     d.add_argument("--headless", action="store_true", help="no GUI even if there is a screen")
@@ -152,6 +157,10 @@ def _main(argv: list[str] | None) -> int:
         return run_command(args)
     if args.command == "demo":
         return cmd_demo(args, parser)
+    if args.command == "rig":
+        from app.devices.rig_cli import rig_command
+
+        return rig_command(args)
     if args.command == "gui":
         from app.ui.main import gui_command
 

@@ -1,33 +1,65 @@
 """`make_backend`: the one place outside `app/devices` where a rig is named and built.
 
 Every caller (the headless run, the control process, the in-process link, the dry-run helpers) asks
-for a rig by name; adding a backend means adding it here and to `BACKENDS`.
+for a rig by name: `sim` (the simulated rig), `udp` (a real-time target over wire protocol v1, or the
+emulator `teleop rig serve`; it needs the rig file), or a lab's own backend registered under the
+`wrist_teleop.backends` entry-point group (docs/hardware.md §9): the entry point names a callable
+`factory(*, seed, device, fit, sim_params, rig) -> Backend`.
 """
 
 from __future__ import annotations
 
+from importlib import metadata
+
 from app.core.params import DeviceParams, Fit
 from app.devices.backend import Backend
 
-BACKENDS: tuple[str, ...] = ("sim",)
-"""Names accepted by `make_backend` (`--backend`)."""
+ENTRY_POINT_GROUP = "wrist_teleop.backends"
+BUILT_IN: tuple[str, ...] = ("sim", "udp")
+BACKENDS: tuple[str, ...] = BUILT_IN
+"""Names accepted by `make_backend` (`--backend`) without a plugin; `available_backends()` adds plugins."""
 
 
 class UnknownBackend(ValueError):
-    """A backend name that is not one of `BACKENDS`."""
+    """A backend name that is not one of `available_backends()`."""
+
+
+def plugin_backends() -> dict[str, metadata.EntryPoint]:
+    """The backends installed packages register under `wrist_teleop.backends` (built-in names win)."""
+    try:
+        eps = metadata.entry_points(group=ENTRY_POINT_GROUP)
+    except Exception:  # a broken distribution's metadata must not stop the sim rig
+        return {}
+    return {ep.name: ep for ep in eps if ep.name not in BUILT_IN}
+
+
+def available_backends() -> tuple[str, ...]:
+    return BUILT_IN + tuple(sorted(plugin_backends()))
 
 
 def make_backend(name: str, *, seed: int = 0, device: DeviceParams | None = None, fit: Fit | None = None,
-                 sim_params: object | None = None) -> Backend:
+                 sim_params: object | None = None, rig: object | None = None) -> Backend:
     """The rig called `name`, not yet opened.
 
     `seed` seeds the simulated rig and participant; `device` is the device the protocol's trials run
     with (the physical constants and limits); `fit` the prosthetist's fit; `sim_params` replaces the
-    simulated rig's identified parameters (`app.devices.sim.params.SimParams`), for experiments."""
+    simulated rig's identified parameters (`app.devices.sim.params.SimParams`), for experiments; `rig`
+    is the rig file (`app.devices.rig_file.Rig`), required by `udp`."""
     if name == "sim":
         from app.devices.sim.backend import SimBackend
         from app.devices.sim.params import SimParams
 
         params = sim_params if isinstance(sim_params, SimParams) else SimParams()
         return SimBackend(seed=seed, device=device or DeviceParams(), fit=fit or Fit(), params=params)
-    raise UnknownBackend(f"backend {name!r}: use one of {', '.join(BACKENDS)}")
+    if name == "udp":
+        from app.devices.rig_file import Rig
+        from app.devices.udp.backend import UdpBackend
+
+        if not isinstance(rig, Rig):
+            raise UnknownBackend("backend 'udp' needs a rig file: --rig RIG.yaml (e.g. rigs/loopback.yaml)")
+        return UdpBackend(rig, device=device or rig.device)
+    plugins = plugin_backends()
+    if name in plugins:
+        factory = plugins[name].load()
+        return factory(seed=seed, device=device, fit=fit, sim_params=sim_params, rig=rig)
+    raise UnknownBackend(f"backend {name!r}: use one of {', '.join(available_backends())}")

@@ -1,0 +1,501 @@
+"""Rig files (`rigs/*.yaml`): which backend, the link, the calibration of every channel, the device's
+physical constants and limits. Validated like protocols: every problem as `FILE:LINE: field: what is
+wrong; what is allowed` (`teleop rig check RIG.yaml`).
+
+    rig = load_rig("rigs/loopback.yaml")          # raises RigError with every message
+    rig.calibration.sensor_si(...)                # raw (counts, volts) → SI, the host's side
+    rig.calibration.sensor_raw(...)               # SI → raw, the emulator's side (the inverse)
+
+Calibration conventions (docs/hardware.md §8): an encoder reads `deg = sign·deg_per_count·counts +
+offset_deg`; a strain gauge `N·m = nm_per_v·(volts − offset_v)`; the wrist amplifier takes `volts =
+v_per_nm·N·m + offset_v`, a drum drive `volts = v_per_deg·deg + offset_v`. Every analog output stays
+within ±`output_range_v` at the device's limits (checked here).
+
+A calibration file written by `teleop rig zero` (`<rig stem>.zero-YYYYMMDD-HHMMSS.yaml`, beside the rig
+file) overrides the gauge offsets and encoder offsets; the newest one is applied when `zero: latest`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from app.core.params import DIGIT_NAMES, DeviceParams
+from app.protocol.errors import Report
+from app.protocol.schema import (
+    INVALID,
+    check_keys,
+    describe_type,
+    join,
+    read_enum,
+    read_number,
+    read_overrides,
+    read_text,
+    require_map,
+)
+from app.protocol.yamltree import YMap, YNode, YScalar, parse_tree
+
+RIGS_DIR = Path(__file__).resolve().parents[2] / "rigs"
+"""The shipped rig files (`--rig loopback` is `rigs/loopback.yaml`)."""
+BACKEND_NAMES = ("sim", "udp")
+"""Backends a rig file may name; a lab's own come from the `wrist_teleop.backends` entry points."""
+ARMING = ("required", "none")
+TOP_KEYS = ("rig", "description", "backend", "arming", "zero", "link", "device", "calibration")
+LINK_KEYS = ("target_address", "target_port", "host_address", "host_port", "sample_deadline_ms",
+             "link_timeout_ms", "handshake_timeout_ms", "target_watchdog_ms")
+CAL_KEYS = ("output_range_v", "wrist_encoder", "digit_encoders", "drum_encoders", "strain_gauges",
+            "wrist_amplifier", "drum_drives", "aux")
+ENCODER_KEYS = ("deg_per_count", "sign", "offset_deg")
+GAUGE_KEYS = ("nm_per_v", "offset_v")
+AMP_KEYS = ("v_per_nm", "offset_v")
+DRIVE_KEYS = ("v_per_deg", "offset_v")
+RIG_ID_MAX = 32
+
+
+class RigError(Exception):
+    """A rig file is invalid; `messages` holds every problem, `FILE:LINE: field.path: what; allowed`."""
+
+    def __init__(self, messages: list[str]) -> None:
+        super().__init__("\n".join(messages))
+        self.messages = list(messages)
+
+
+# --- the calibration ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Encoder:
+    deg_per_count: float
+    sign: int = 1
+    offset_deg: float = 0.0
+
+    def si(self, counts: int) -> float:
+        return self.sign * self.deg_per_count * counts + self.offset_deg
+
+    def raw(self, deg: float) -> int:
+        return int(math.floor((deg - self.offset_deg) / (self.sign * self.deg_per_count) + 0.5))
+
+
+@dataclass(frozen=True)
+class Gauge:
+    nm_per_v: float
+    offset_v: float = 0.0
+
+    def si(self, volts: float) -> float:
+        return self.nm_per_v * (volts - self.offset_v)
+
+    def raw(self, nm: float) -> float:
+        return nm / self.nm_per_v + self.offset_v
+
+
+@dataclass(frozen=True)
+class Output:
+    """An analog output: volts = gain·SI + offset_v (wrist amplifier: V/N·m; drum drive: V/deg)."""
+
+    gain: float
+    offset_v: float = 0.0
+
+    def raw(self, si: float) -> float:
+        return self.gain * si + self.offset_v
+
+    def si(self, volts: float) -> float:
+        return (volts - self.offset_v) / self.gain
+
+
+Three = tuple[Any, Any, Any]
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Raw ↔ SI for every channel. Digit order: heel, lateral toe, medial toe."""
+
+    wrist_encoder: Encoder = Encoder(0.18)
+    digit_encoders: Three = (Encoder(0.18), Encoder(0.18), Encoder(0.18))
+    drum_encoders: Three = (Encoder(360.0 / 8192.0),) * 3
+    strain_gauges: Three = (Gauge(20.0), Gauge(20.0), Gauge(20.0))
+    wrist_amplifier: Output = Output(5.0)
+    drum_drives: Three = (Output(0.05), Output(0.05), Output(0.05))
+    aux: Gauge = Gauge(1.0)
+    output_range_v: float = 10.0
+
+    # the host's side
+    def sensor_si(self, wrist_counts: int, digit_counts: tuple[int, int, int], drum_counts: tuple[int, int, int],
+                  gauge_v: tuple[float, float, float]) -> tuple[float, tuple, tuple, tuple]:
+        """(wrist deg, digit deg ×3, digit N·m ×3, drum deg ×3) from counts and volts."""
+        d, m, g = self.digit_encoders, self.drum_encoders, self.strain_gauges
+        return (self.wrist_encoder.si(wrist_counts),
+                (d[0].si(digit_counts[0]), d[1].si(digit_counts[1]), d[2].si(digit_counts[2])),
+                (g[0].si(gauge_v[0]), g[1].si(gauge_v[1]), g[2].si(gauge_v[2])),
+                (m[0].si(drum_counts[0]), m[1].si(drum_counts[1]), m[2].si(drum_counts[2])))
+
+    def command_raw(self, wrist_nm: float, drum_deg: tuple[float, float, float]) -> tuple[float, tuple]:
+        """(wrist amplifier V, drum drive V ×3), clipped to ±output_range_v."""
+        r = self.output_range_v
+        dd = self.drum_drives
+        return (_clip(self.wrist_amplifier.raw(wrist_nm), r),
+                (_clip(dd[0].raw(drum_deg[0]), r), _clip(dd[1].raw(drum_deg[1]), r), _clip(dd[2].raw(drum_deg[2]), r)))
+
+    # the target emulator's side (the inverse)
+    def sensor_raw(self, wrist_deg: float, digit_deg: tuple, torque_nm: tuple, drum_deg: tuple
+                   ) -> tuple[int, tuple[int, int, int], tuple[int, int, int], tuple[float, float, float]]:
+        d, m, g = self.digit_encoders, self.drum_encoders, self.strain_gauges
+        return (self.wrist_encoder.raw(wrist_deg),
+                (d[0].raw(digit_deg[0]), d[1].raw(digit_deg[1]), d[2].raw(digit_deg[2])),
+                (m[0].raw(drum_deg[0]), m[1].raw(drum_deg[1]), m[2].raw(drum_deg[2])),
+                (g[0].raw(torque_nm[0]), g[1].raw(torque_nm[1]), g[2].raw(torque_nm[2])))
+
+    def command_si(self, wrist_v: float, drum_v: tuple) -> tuple[float, tuple[float, float, float]]:
+        dd = self.drum_drives
+        return self.wrist_amplifier.si(wrist_v), (dd[0].si(drum_v[0]), dd[1].si(drum_v[1]), dd[2].si(drum_v[2]))
+
+
+def _clip(v: float, r: float) -> float:
+    return r if v > r else -r if v < -r else v
+
+
+# --- the rig ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Link:
+    target_address: str = "127.0.0.1"
+    target_port: int = 47011
+    host_address: str = "127.0.0.1"
+    host_port: int = 0
+    """0: any free port."""
+    sample_deadline_ms: float = 2.0
+    """How long the host waits for the next SENSOR after the previous one before it reuses that sample."""
+    link_timeout_ms: float = 20.0
+    """No SENSOR for this long: the link is lost (the trial ends `interrupted`)."""
+    handshake_timeout_ms: float = 2000.0
+    target_watchdog_ms: float = 50.0
+    """The target's own watchdog: no valid command for this long → drives disabled, wrist torque 0."""
+
+
+@dataclass(frozen=True)
+class Rig:
+    name: str
+    """The rig's identity (sent in the handshake; at most 32 ASCII characters)."""
+    description: str = ""
+    backend: str = "sim"
+    arming: str = "none"
+    device: DeviceParams = field(default_factory=DeviceParams)
+    link: Link = field(default_factory=Link)
+    calibration: Calibration = field(default_factory=Calibration)
+    path: str = ""
+    zero_file: str = ""
+    """The `teleop rig zero` file applied, if any."""
+
+    def with_target_port(self, port: int) -> Rig:
+        return replace(self, link=replace(self.link, target_port=port))
+
+
+SIM_RIG = Rig(name="sim", description="the simulated rig (built in)")
+"""The rig when none is named: the simulated one with the built-in device (`rigs/sim.yaml` says the same)."""
+
+
+def resolve_rig_path(name_or_path: str) -> Path:
+    """`loopback` → rigs/loopback.yaml; anything with a suffix or a slash is a path."""
+    p = Path(name_or_path)
+    if p.suffix or "/" in name_or_path or p.exists():
+        return p
+    return RIGS_DIR / f"{name_or_path}.yaml"
+
+
+def load_rig(path: str | Path) -> Rig:
+    """Load and validate one rig file; raise `RigError` with every message if it is invalid."""
+    rig, messages = _compile(Path(path))
+    if rig is None:
+        raise RigError(messages)
+    return rig
+
+
+def check_rig(path: str | Path) -> list[str]:
+    return _compile(Path(path))[1]
+
+
+def _compile(path: Path) -> tuple[Rig | None, list[str]]:
+    report = Report(str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        report.add(1, "rig", f"cannot read the file: {exc.strerror or exc}; give a rig file (rigs/*.yaml)")
+        return None, report.messages
+    except UnicodeDecodeError:
+        report.add(1, "rig", "the file is not UTF-8 text; save it as UTF-8")
+        return None, report.messages
+    try:
+        rig = _compile_text(text, path, report)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        report.add(mark.line + 1 if mark else 1, "syntax", f"YAML syntax error: {exc.problem}; check the "
+                                                         "indentation (spaces, not tabs) and the ': ' after each key")
+        return None, report.messages
+    except yaml.YAMLError as exc:
+        report.add(1, "syntax", f"YAML error: {exc}")
+        return None, report.messages
+    if report or rig is None:
+        return None, report.messages
+    return rig, []
+
+
+def _compile_text(text: str, path: Path, r: Report) -> Rig | None:
+    tree, problems = parse_tree(text)
+    for p in problems:
+        r.add(p.line, p.path, p.text)
+    if not isinstance(tree, YMap):
+        r.add(1 if tree is None else tree.line, "rig", "must be a mapping with rig, backend, device and "
+                                                       "(for udp) link and calibration")
+        return None
+    check_keys(tree, TOP_KEYS, "", r)
+    name = _text(tree, "rig", "", r, required="name the rig (its identity, checked in the handshake)")
+    if name is not INVALID and (len(name) > RIG_ID_MAX or not name.isascii() or not name):
+        r.add(tree.key_lines["rig"], "rig", f"{name!r} must be 1–{RIG_ID_MAX} ASCII characters")
+    description = _text(tree, "description", "", r) if "description" in tree.items else ""
+    backend = _enum(tree, "backend", "", r, BACKEND_NAMES + _plugin_names(), "backend", "sim")
+    arming = _enum(tree, "arming", "", r, ARMING, "arming", "required" if backend == "udp" else "none")
+    zero = _enum(tree, "zero", "", r, ("latest", "none"), "zero setting", "none")
+    device = DeviceParams()
+    if "device" in tree.items:
+        settings = read_overrides(tree.items["device"], tree.key_lines["device"], "device", r, DeviceParams) or {}
+        with contextlib.suppress(ValueError):  # reported by read_overrides
+            device = DeviceParams(**{k: s.value for k, s in settings.items()})
+    link = _link(tree, r) if "link" in tree.items or backend == "udp" else Link()
+    cal = _calibration(tree, r, device) if "calibration" in tree.items or backend == "udp" else Calibration()
+    if r or INVALID in (name, backend, arming, zero) or link is None or cal is None:
+        return None
+    rig = Rig(name=name, description=description or "", backend=backend, arming=arming, device=device,
+              link=link, calibration=cal, path=str(path))
+    if zero == "latest":
+        rig = apply_latest_zero(rig, r)
+    return rig
+
+
+def _plugin_names() -> tuple[str, ...]:
+    from app.devices.factory import plugin_backends
+
+    return tuple(plugin_backends())
+
+
+def _text(node: YMap, key: str, path: str, r: Report, required: str = "") -> Any:
+    if key not in node.items:
+        if required:
+            r.add(node.line, join(path, key), f"missing; {required}")
+        return INVALID
+    return read_text(node.items[key], node.key_lines[key], join(path, key), r)
+
+
+def _enum(node: YMap, key: str, path: str, r: Report, allowed: tuple[str, ...], what: str, default: str) -> Any:
+    if key not in node.items:
+        return default
+    return read_enum(node.items[key], node.key_lines[key], join(path, key), r, allowed, what)
+
+
+def _number(node: YMap, key: str, path: str, r: Report, default: Any, *, integer: bool = False,
+            lo: float | None = None, hi: float | None = None, nonzero: bool = False, unit: str = "") -> Any:
+    if key not in node.items:
+        if default is INVALID:
+            r.add(node.line, join(path, key), f"missing; give {key} ({unit or 'a number'})")
+        return default
+    line, p = node.key_lines[key], join(path, key)
+    v = read_number(node.items[key], line, p, r, integer=integer)
+    if v is INVALID:
+        return INVALID
+    if (lo is not None and v < lo) or (hi is not None and v > hi) or (nonzero and v == 0):
+        rng = f"{lo:g}–{hi:g}" if lo is not None and hi is not None else (
+            f"at least {lo:g}" if lo is not None else "nonzero")
+        r.add(line, p, f"{v:g} is out of range; allowed: {rng}{' ' + unit if unit else ''}")
+        return INVALID
+    return v
+
+
+def _link(tree: YMap, r: Report) -> Link | None:
+    node = require_map(tree.items.get("link", YScalar(None, tree.line)), tree.key_lines.get("link", tree.line),
+                       "link", r, "link settings")
+    if node is None:
+        return None
+    check_keys(node, LINK_KEYS, "link", r)
+    d = Link()
+    vals: dict[str, Any] = {}
+    for key in ("target_address", "host_address"):
+        vals[key] = _text(node, key, "link", r) if key in node.items else getattr(d, key)
+        if vals[key] is not INVALID and not _is_address(vals[key]):
+            r.add(node.key_lines[key], f"link.{key}", f"{vals[key]!r} is not an IP address; allowed: an IPv4 "
+                                                      "address such as 192.168.7.1 (the dedicated link's)")
+            vals[key] = INVALID
+    for key in ("target_port", "host_port"):
+        vals[key] = _number(node, key, "link", r, getattr(d, key), integer=True,
+                            lo=1 if key == "target_port" else 0, hi=65535)
+    limits = {"sample_deadline_ms": (0.5, 100.0), "link_timeout_ms": (2.0, 1000.0),
+              "handshake_timeout_ms": (10.0, 60000.0), "target_watchdog_ms": (2.0, 1000.0)}
+    for key, (lo, hi) in limits.items():
+        vals[key] = _number(node, key, "link", r, getattr(d, key), lo=lo, hi=hi, unit="ms")
+        if vals[key] is not INVALID:
+            vals[key] = float(vals[key])
+    if INVALID in vals.values():
+        return None
+    if vals["sample_deadline_ms"] >= vals["link_timeout_ms"]:
+        r.add(node.key_lines.get("sample_deadline_ms", node.line), "link.sample_deadline_ms",
+              f"{vals['sample_deadline_ms']:g} ms must be below link_timeout_ms ({vals['link_timeout_ms']:g} ms)")
+        return None
+    return Link(**vals)
+
+
+def _is_address(text: str) -> bool:
+    import ipaddress
+
+    try:
+        ipaddress.ip_address(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _per_digit(node: YMap, key: str, path: str, r: Report, reader) -> Three | None:  # noqa: ANN001
+    child = node.items.get(key)
+    if child is None:
+        r.add(node.line, join(path, key), f"missing; give {', '.join(DIGIT_NAMES)}")
+        return None
+    m = require_map(child, node.key_lines[key], join(path, key), r, "one entry per digit")
+    if m is None:
+        return None
+    check_keys(m, DIGIT_NAMES, join(path, key), r)
+    out = []
+    for name in DIGIT_NAMES:
+        if name not in m.items:
+            r.add(m.line, join(join(path, key), name), f"missing; every digit needs a calibration "
+                                                       f"({', '.join(DIGIT_NAMES)})")
+            out.append(None)
+            continue
+        out.append(reader(m.items[name], m.key_lines[name], join(join(path, key), name)))
+    return None if None in out else (out[0], out[1], out[2])
+
+
+def _calibration(tree: YMap, r: Report, device: DeviceParams) -> Calibration | None:
+    node = require_map(tree.items.get("calibration", YScalar(None, tree.line)),
+                       tree.key_lines.get("calibration", tree.line), "calibration", r, "calibration channels")
+    if node is None:
+        return None
+    check_keys(node, CAL_KEYS, "calibration", r)
+    path = "calibration"
+
+    def entry(child: YNode, line: int, p: str, keys: tuple[str, ...]) -> YMap | None:
+        m = require_map(child, line, p, r, f"{', '.join(keys)}")
+        if m is not None:
+            check_keys(m, keys, p, r)
+        return m
+
+    def encoder(child: YNode, line: int, p: str) -> Encoder | None:
+        m = entry(child, line, p, ENCODER_KEYS)
+        if m is None:
+            return None
+        dpc = _number(m, "deg_per_count", p, r, INVALID, lo=1e-9, hi=360.0, unit="deg per count")
+        sign = _number(m, "sign", p, r, 1, integer=True)
+        if sign is not INVALID and sign not in (1, -1):
+            r.add(m.key_lines["sign"], join(p, "sign"), f"{sign} is not a sign; allowed: 1 or -1")
+            sign = INVALID
+        off = _number(m, "offset_deg", p, r, 0.0)
+        return None if INVALID in (dpc, sign, off) else Encoder(float(dpc), int(sign), float(off))
+
+    def gauge(child: YNode, line: int, p: str) -> Gauge | None:
+        m = entry(child, line, p, GAUGE_KEYS)
+        if m is None:
+            return None
+        g = _number(m, "nm_per_v", p, r, INVALID, nonzero=True, unit="N·m per V")
+        off = _number(m, "offset_v", p, r, 0.0)
+        return None if INVALID in (g, off) else Gauge(float(g), float(off))
+
+    def output(keys: tuple[str, str], limit: float, what: str):  # noqa: ANN202
+        def read(child: YNode, line: int, p: str) -> Output | None:
+            m = entry(child, line, p, keys)
+            if m is None:
+                return None
+            g = _number(m, keys[0], p, r, INVALID, nonzero=True, unit=keys[0].replace("_per_", " per "))
+            off = _number(m, "offset_v", p, r, 0.0)
+            if INVALID in (g, off) or rng is INVALID:
+                return None
+            worst = abs(g) * limit + abs(off)
+            if worst > rng:
+                r.add(m.key_lines[keys[0]], join(p, keys[0]),
+                      f"{worst:g} V at the device's {limit:g} {what} exceeds the outputs' ±{rng:g} V; allowed: "
+                      f"|{keys[0]}|·{limit:g} + |offset_v| ≤ output_range_v")
+                return None
+            return Output(float(g), float(off))
+        return read
+
+    rng = _number(node, "output_range_v", path, r, 10.0, lo=0.1, hi=100.0, unit="V")
+    wrist = None
+    if "wrist_encoder" in node.items:
+        wrist = encoder(node.items["wrist_encoder"], node.key_lines["wrist_encoder"], join(path, "wrist_encoder"))
+    else:
+        r.add(node.line, join(path, "wrist_encoder"), "missing; give deg_per_count, sign and offset_deg")
+    digits = _per_digit(node, "digit_encoders", path, r, encoder)
+    drums = _per_digit(node, "drum_encoders", path, r, encoder)
+    gauges = _per_digit(node, "strain_gauges", path, r, gauge)
+    amp = None
+    if "wrist_amplifier" in node.items:
+        amp = output(AMP_KEYS, device.wrist_torque_max_nm, "N·m")(
+            node.items["wrist_amplifier"], node.key_lines["wrist_amplifier"], join(path, "wrist_amplifier"))
+    else:
+        r.add(node.line, join(path, "wrist_amplifier"), "missing; give v_per_nm and offset_v")
+    drum_span = max(abs(device.digit_angle_min_deg), abs(device.digit_angle_max_deg)) * device.drum_per_digit
+    drives = _per_digit(node, "drum_drives", path, r, output(DRIVE_KEYS, drum_span, "deg of drum"))
+    aux = Calibration().aux
+    if "aux" in node.items:
+        aux = gauge(node.items["aux"], node.key_lines["aux"], join(path, "aux"))
+    if None in (wrist, digits, drums, gauges, amp, drives, aux) or rng is INVALID:
+        return None
+    return Calibration(wrist, digits, drums, gauges, amp, drives, aux, float(rng))  # type: ignore[arg-type]
+
+
+# --- `teleop rig zero` files ----------------------------------------------------------------------
+ZERO_GLOB = "{stem}.zero-*.yaml"
+
+
+def zero_files(rig_path: str | Path) -> list[Path]:
+    p = Path(rig_path)
+    return sorted(p.parent.glob(ZERO_GLOB.format(stem=p.stem)))
+
+
+def apply_zero(rig: Rig, zero: dict[str, Any], source: str = "") -> Rig:
+    """The rig with a zero file's gauge offsets (V) and encoder offsets (deg) applied."""
+    cal = rig.calibration
+    g = tuple(replace(cal.strain_gauges[i], offset_v=float(zero["gauge_offset_v"][n]))
+              for i, n in enumerate(DIGIT_NAMES))
+    d = tuple(replace(cal.digit_encoders[i], offset_deg=float(zero["digit_offset_deg"][n]))
+              for i, n in enumerate(DIGIT_NAMES))
+    return replace(rig, calibration=replace(cal, strain_gauges=g, digit_encoders=d), zero_file=source)
+
+
+def apply_latest_zero(rig: Rig, r: Report | None = None) -> Rig:
+    files = zero_files(rig.path)
+    if not files:
+        return rig
+    latest = files[-1]
+    try:
+        data = yaml.safe_load(latest.read_text(encoding="utf-8"))
+        return apply_zero(rig, data, str(latest))
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+        if r is not None:
+            r.add(1, "zero", f"{latest}: unreadable zero file ({type(exc).__name__}: {exc}); delete it or run "
+                             "`teleop rig zero` again")
+        return rig
+
+
+def describe_rig(rig: Rig) -> str:
+    lines = [f"rig {rig.name!r} ({rig.backend}; arming {rig.arming}): {rig.description}".rstrip(": ")]
+    if rig.backend == "udp":
+        k = rig.link
+        lines.append(f"  link: host {k.host_address}:{k.host_port or 'any'} ↔ target {k.target_address}:"
+                     f"{k.target_port}; sample deadline {k.sample_deadline_ms:g} ms, link timeout "
+                     f"{k.link_timeout_ms:g} ms, target watchdog {k.target_watchdog_ms:g} ms")
+    dev = ", ".join(f"{f.name}={getattr(rig.device, f.name):g}" for f in fields(rig.device))
+    lines.append(f"  device: {dev}")
+    if rig.zero_file:
+        lines.append(f"  zero: {rig.zero_file}")
+    return "\n".join(lines)
+
+
+__all__ = ["Calibration", "Encoder", "Gauge", "Link", "Output", "Rig", "RigError", "SIM_RIG", "check_rig",
+           "describe_rig", "describe_type", "load_rig", "resolve_rig_path"]
