@@ -38,7 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="run a protocol headless against the simulated rig")
     r.add_argument("protocol", nargs="?", metavar="PROTOCOL")
-    r.add_argument("--backend", default="sim", choices=("sim",), help="the rig (only the simulated one here)")
+    r.add_argument("--backend", default=None, help="sim (the default: the simulated rig), or a lab's own backend")
+    r.add_argument("--rig", default=None, metavar="RIG.yaml",
+                   help="the rig file (rigs/*.yaml; e.g. rigs/loopback.yaml for the target emulator)")
     r.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
     r.add_argument("--participant", default="P00", metavar="ID")
     r.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")

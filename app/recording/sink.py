@@ -23,8 +23,10 @@ def trial_attrs(index: int, spec: TrialSpec) -> TrialAttrs:
 
 
 class RecorderSink:
-    def __init__(self, recorder: SessionRecorder) -> None:
+    def __init__(self, recorder: SessionRecorder, trial_extras=None) -> None:  # noqa: ANN001
         self.recorder = recorder
+        self.trial_extras = trial_extras
+        """A callable giving more trial attributes at each trial's end (the UDP link's `link_stats`)."""
         self.tw = None
         self._bind(_drop)
         self.notes: dict[int, str] = {}
@@ -55,6 +57,8 @@ class RecorderSink:
             note = self.notes.pop(rec.index, rec.notes)
             if note:
                 self.tw.set_note(note)
+            if self.trial_extras is not None:
+                self.tw._pending.update(self.trial_extras())  # written with the trial's last block
             self.tw.event(rec.duration_s, "trial_end", f"{rec.status}: {rec.reason}" if rec.reason else rec.status)
             self.tw.end(rec.status, rec.reason, rec.duration_s, rec.late_ticks)
             self.tw = None

@@ -16,7 +16,7 @@ from pathlib import Path
 from app import __version__
 from app.core.params import Fit
 from app.protocol.spec import Plan
-from app.runtime.clock import make_clock
+from app.runtime.clock import VirtualClock, make_clock
 from app.runtime.console import ConsoleProgress
 from app.runtime.session import now_iso, run_session, select_trials
 from app.runtime.setup import (
@@ -32,13 +32,38 @@ from app.runtime.stream import Fanout
 from app.runtime.trial import StopRequest
 
 
-def _backend(name: str, seed: int, plan: Plan, fit: Fit):
-    from app.devices.factory import UnknownBackend, make_backend
+def _rig(args: argparse.Namespace):
+    """The rig file named by --rig (None: the simulated rig of --backend)."""
+    if not getattr(args, "rig", None):
+        return None
+    from app.devices.rig_file import RigError, load_rig, resolve_rig_path
 
     try:
-        return make_backend(name, seed=seed, device=plan.trials[0].device if plan.trials else None, fit=fit)
+        rig = load_rig(resolve_rig_path(args.rig))
+    except RigError as err:
+        raise BadInput("\n".join(err.messages)) from None
+    if args.backend and args.backend != rig.backend:
+        raise BadInput(f"--backend {args.backend} and --rig {args.rig} (backend {rig.backend}) disagree; give one")
+    return rig
+
+
+def _backend(name: str, seed: int, plan: Plan, fit: Fit, rig=None):  # noqa: ANN001
+    """The rig's backend; a hardware one connected (handshake) now, before any file is written."""
+    from app.devices.errors import HandshakeError
+    from app.devices.factory import UnknownBackend, make_backend
+
+    device = plan.trials[0].device if plan.trials else None
+    try:
+        backend = make_backend(name, seed=seed, device=device, fit=fit, rig=rig)
     except UnknownBackend as err:
         raise BadInput(f"--backend: {err}") from None
+    connect = getattr(backend, "connect", None)
+    if connect is not None:
+        try:
+            connect()
+        except HandshakeError as err:
+            raise BadInput(str(err)) from None
+    return backend
 
 
 def prepare(args: argparse.Namespace):
@@ -49,6 +74,8 @@ def prepare(args: argparse.Namespace):
 
     if not args.resume and not args.protocol:
         raise BadInput("give a PROTOCOL file to run, or --resume FILE")
+    rig = _rig(args)
+    args.backend = rig.backend if rig is not None else (args.backend or "sim")
     setup = SessionSetup(participant=args.participant, protocol_path=args.protocol or "", out_dir=args.out,
                          toe_offset_deg=args.toe_offset_deg, height_m=args.height_m, wrist_side=args.wrist_side,
                          resume_path=args.resume or "", backend=args.backend, seed=args.seed)
@@ -57,6 +84,7 @@ def prepare(args: argparse.Namespace):
     except BadInput as err:
         raise BadInput(f"--resume: {str(err).removeprefix('resume: ')}" if args.resume else str(err)) from None
     plan, fit = session.plan, session.fit
+    backend = _backend(args.backend, session.seed, plan, fit, rig)
     # fsync protects against power loss; a kill -9 is survived either way (the page cache outlives the
     # process), so the as-fast-as-possible dry runs skip it
     fsync = args.speed != "max"
@@ -64,7 +92,7 @@ def prepare(args: argparse.Namespace):
         if session.resuming:
             recorder = SessionRecorder.open_existing(args.resume, fsync=fsync)
             return (plan, list(range(session.start_index, len(plan.trials))), recorder, fit, session.seed,
-                    session.participant)
+                    session.participant, backend)
         try:
             indices = select_trials(plan, args.only)
         except ValueError as err:
@@ -77,8 +105,9 @@ def prepare(args: argparse.Namespace):
         Path(args.out).mkdir(parents=True, exist_ok=True)
         recorder = SessionRecorder.create(args.out, meta, fsync=fsync)
     except (RecorderError, SessionFileError) as err:
+        backend.close()
         raise BadInput(str(err)) from None
-    return plan, indices, recorder, fit, args.seed, session.participant
+    return plan, indices, recorder, fit, args.seed, session.participant, backend
 
 
 def speed_summary(simulated_s: float, wall_s: float, cpu_s: float) -> str:
@@ -95,8 +124,9 @@ def speed_summary(simulated_s: float, wall_s: float, cpu_s: float) -> str:
 def run_command(args: argparse.Namespace) -> int:
     try:
         clock = make_clock(args.speed)
-        plan, indices, recorder, fit, seed, participant = prepare(args)
-        backend = _backend(args.backend, seed, plan, fit)
+        plan, indices, recorder, fit, seed, participant, backend = prepare(args)
+        if hasattr(backend, "link_stats"):  # a hardware target paces the loop: read() blocks for its packet
+            clock = VirtualClock()
     except (BadInput, ValueError) as err:
         print(f"teleop run: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -114,7 +144,7 @@ def run_command(args: argparse.Namespace) -> int:
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]
     from app.recording.sink import RecorderSink
 
-    sink = Fanout([RecorderSink(recorder), *subs])
+    sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
     wall0, cpu0 = time.monotonic(), time.process_time()
     try:
         result = run_session(plan, indices, backend, fit, sink, clock, stop, participant, args.backend, seed)

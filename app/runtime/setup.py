@@ -106,10 +106,10 @@ def setup_from_args(args: argparse.Namespace) -> SessionSetup:
 
 def resolve(setup: SessionSetup) -> ResolvedSession:
     """Check the setup without opening any file for writing. Raises BadInput saying what to fix."""
-    from app.devices.factory import BACKENDS
+    from app.devices.factory import available_backends
 
-    if setup.backend not in BACKENDS:
-        raise BadInput(f"backend {setup.backend!r}: use one of {', '.join(BACKENDS)}")
+    if setup.backend not in available_backends():
+        raise BadInput(f"backend {setup.backend!r}: use one of {', '.join(available_backends())}")
     if not setup.speed > 0:
         raise BadInput(f"speed must be a positive multiple of real time, got {setup.speed!r}")
     if setup.resume_path:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from app.core.controller import Controller
 from app.core.params import Fit
 from app.devices.backend import Backend
+from app.devices.errors import RigFault
 from app.protocol.interp import periodic_interp
 from app.protocol.spec import TableTrajectory, TrialSpec
 from app.recording.records import ROW_FIELDS  # noqa: F401 - the row's column order, re-exported
@@ -139,7 +140,14 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
             ref = reference_at(t)
             set_reference(ref)
             set_rig_reference(ref)
-        s = read()
+        try:
+            s = read()
+        except RigFault as fault:  # the rig stops the trial (hardware E-STOP, link lost...): safe state now
+            s = fault.sample
+            ctrl.estop(t, fault.reason)
+            if not stopping:
+                stopping = True
+                status, reason = fault.status, fault.reason
         if bench:
             meas = measured()
         cmd = ctrl.step(t, s)  # a native call when compiled (a bound method in a local is not)

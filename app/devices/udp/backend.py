@@ -1,0 +1,351 @@
+"""UdpBackend: the host's side of wire protocol v1 (docs/hardware.md). The target paces the loop.
+
+`open()` binds the host's port and does the handshake (version and rig identity; `HandshakeError`).
+Per tick `read()` waits for the next SENSOR packet (until `sample_deadline_ms` after the previous
+one), takes the newest valid one and converts it to SI through the rig file's calibration; `write()`
+answers with one COMMAND acking it. A packet missing at its deadline repeats the previous sample (its
+counter does not advance: the controller's watchdog counts it stale); corrupt, duplicate and
+out-of-order packets are counted, never used. The status bits reach the trial loop in the same tick
+as `RigFault`s (hardware E-stop, amplifier fault, target watchdog), and so does the loss of the link
+(no packet for `link_timeout_ms`: `LinkLost`, the trial ends `interrupted`).
+
+`link_stats()` gives the trial's link figures (counters reset at each trial's `set_condition`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import select
+import socket
+import time
+
+from app.core.params import DeviceParams
+from app.core.samples import RigCommand, SensorSample
+from app.devices.backend import POSTURES, Backend
+from app.devices.errors import AmplifierFault, HandshakeError, HardwareEstop, LinkLost, TargetWatchdog
+from app.devices.rig_file import Rig
+from app.devices.udp import wire
+
+_RTT_BIN_US = 10
+_RTT_BINS = 10_000
+"""RTT histogram: 10 µs bins up to 100 ms (the last bin holds everything above)."""
+
+
+class UdpBackend(Backend):
+    def __init__(self, rig: Rig, device: DeviceParams | None = None) -> None:
+        self.rig = rig
+        self.device = device or rig.device
+        link = rig.link
+        self.target = (link.target_address, link.target_port)
+        self._deadline_s = link.sample_deadline_ms / 1000.0
+        self._timeout_s = link.link_timeout_ms / 1000.0
+        self._cal = rig.calibration
+        self._sock: socket.socket | None = None
+        self._buf = bytearray(2048)
+        self._enc = wire.CommandEncoder()
+        self._tx_seq = 0
+        self._rx_seq = 0
+        self._sample: SensorSample | None = None
+        self._last_rx = 0.0
+        self._next_deadline = 0.0
+        self._lost_at: float | None = None
+        self._lost_reason = ""
+        self._pending = None
+        self._target_deg = math.nan
+        self._bench_ref = math.nan
+        self._aux_v = math.nan
+        self._posture = b""
+        self._mode = b""
+        self._arm_seq = 0
+        self._clearing = False
+        self.target_flags = 0
+        self.target_watchdog_ms = 0
+        self.status = 0
+        """The latest SENSOR's status bits."""
+        self._reset_stats((0, 0, 0))
+
+    # --- connect ----------------------------------------------------------------------------
+    @property
+    def connected(self) -> bool:
+        return self._sock is not None
+
+    def open(self) -> None:
+        if self._sock is None:
+            self.connect()
+
+    def connect(self) -> None:
+        """Bind, handshake, and leave the target streaming with its drives disabled. Raises HandshakeError."""
+        link, name = self.rig.link, self.rig.name
+        where = f"{self.target[0]}:{self.target[1]}"
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            sock.bind((link.host_address, link.host_port))
+            sock.connect(self.target)
+        except OSError as exc:
+            sock.close()
+            raise HandshakeError(f"rig {name}: cannot open the link {link.host_address}:{link.host_port} → "
+                                 f"{where}: {exc.strerror or exc}") from None
+        sock.setblocking(False)
+        with _suppress_os():
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        give_up = time.perf_counter() + link.handshake_timeout_ms / 1000.0
+        next_hello = 0.0
+        ack: wire.HelloAck | None = None
+        while ack is None:
+            now = time.perf_counter()
+            if now >= give_up:
+                sock.close()
+                raise HandshakeError(f"rig {name}: no answer from the target at {where} within "
+                                     f"{link.handshake_timeout_ms:g} ms; is it running and on this address "
+                                     "(for the emulator: teleop rig serve --rig RIG.yaml)?")
+            if now >= next_hello:
+                self._tx_seq += 1
+                with _suppress_os():
+                    sock.send(wire.encode_hello(wire.Hello(self._tx_seq, name)))
+                next_hello = now + 0.1
+            select.select([sock], [], [], max(0.0, min(next_hello, give_up) - now))
+            while True:
+                try:
+                    n = sock.recv_into(self._buf)
+                except (BlockingIOError, ConnectionRefusedError):
+                    break
+                data = memoryview(self._buf)[:n]
+                try:
+                    kind = wire.peek_type(data)
+                except wire.PeerVersion as exc:
+                    sock.close()
+                    peer = wire.decode_peer_hello_ack(data) if exc.kind == wire.HELLO_ACK and n >= 68 else None
+                    who = f" (rig {peer.rig_id!r})" if peer else ""
+                    raise HandshakeError(f"rig {name}: the target at {where}{who} speaks wire protocol "
+                                         f"v{exc.version}, this software v{wire.VERSION}; update the target's "
+                                         "model or firmware, or this software, so both speak the same") from None
+                except wire.WireError:
+                    continue
+                if kind == wire.HELLO_ACK:
+                    a = wire.decode(data)
+                    assert isinstance(a, wire.HelloAck)
+                    if a.ack == self._tx_seq or ack is None:
+                        ack = a
+        if ack.rig_id != name:
+            sock.close()
+            raise HandshakeError(f"rig {name}: the target at {where} answers as rig {ack.rig_id!r}; connect to "
+                                 "the right target, or use its rig file")
+        if ack.status & wire.ST_REFUSED:
+            sock.close()
+            raise HandshakeError(f"rig {name}: the target at {where} refused the connection")
+        if ack.tick_period_us != round(1e6 * self.device.dt_s):
+            sock.close()
+            raise HandshakeError(f"rig {name}: the target ticks every {ack.tick_period_us} µs, the rig file's "
+                                 f"device every {1e6 * self.device.dt_s:g} µs; make them agree")
+        self.target_flags, self.target_watchdog_ms, self.status = ack.target_flags, ack.watchdog_ms, ack.status
+        if ack.target_flags & wire.TF_LOCKSTEP:  # not real time: the emulator may be descheduled a while
+            self._deadline_s = min(4 * self._deadline_s, self._timeout_s / 2)
+        self._sock = sock
+        self._rx_seq = 0
+        now = time.perf_counter()
+        self._last_rx = now
+        self._next_deadline = now + self._deadline_s
+        self._lost_at = None
+        nan3 = (math.nan, math.nan, math.nan)
+        self._sample = SensorSample(math.nan, -1, math.nan, nan3, nan3, nan3)
+
+    def close(self) -> None:
+        sock, self._sock = self._sock, None
+        if sock is not None:
+            self._tx_seq += 1
+            with _suppress_os():
+                sock.send(wire.encode_bye(self._tx_seq, self._rx_seq))
+            sock.close()
+
+    # --- per trial --------------------------------------------------------------------------
+    def set_condition(self, posture: str, mode: str) -> None:
+        """A trial starts: drop what queued up between trials, reset the trial's link figures, and arm
+        (the first commands clear the target's latches and enable the drives)."""
+        if posture not in POSTURES:
+            raise ValueError(f"UdpBackend.set_condition: posture must be one of {POSTURES}, got {posture!r}")
+        self._posture = posture.encode("ascii")[:wire.CONDITION_BYTES]
+        self._mode = mode.encode("ascii")[:wire.CONDITION_BYTES]
+        if self._sock is None:
+            self.connect()
+        self._pending = self._drain()
+        self._reset_stats(self._target_counters)
+        self._arm_seq = self._tx_seq + 1
+        self._clearing = True
+        now = time.perf_counter()
+        self._last_rx = now
+        self._next_deadline = now + self._deadline_s
+
+    def show_target(self, wrist_target_deg: float) -> None:
+        self._target_deg = wrist_target_deg
+
+    def set_benchtop_reference(self, value: float) -> None:
+        self._bench_ref = value
+
+    def benchtop_measured(self) -> float:
+        aux = self._aux_v
+        return self._cal.aux.si(aux) if aux == aux else math.nan
+
+    # --- the tick ---------------------------------------------------------------------------
+    def read(self) -> SensorSample:
+        sock = self._sock
+        if sock is None:
+            raise RuntimeError("UdpBackend.read(): not connected; call open() first")
+        prev = self._sample
+        assert prev is not None
+        if self._lost_at is not None:
+            raise LinkLost(self._lost_reason, prev)
+        buf = self._buf
+        best, self._pending = self._pending, None
+        recv_into = sock.recv_into
+        while True:
+            try:
+                n = recv_into(buf)
+            except BlockingIOError:
+                if best is not None:
+                    break
+                now = time.perf_counter()
+                if now >= self._next_deadline:
+                    break
+                select.select((sock,), (), (), self._next_deadline - now)
+                continue
+            except ConnectionRefusedError:  # ICMP port unreachable: the target's port is closed
+                continue
+            f = self._datagram(n)
+            if f is not None:
+                if best is not None:
+                    self.superseded += 1
+                best = f
+        now = time.perf_counter()
+        if best is None:
+            self.stale += 1
+            self._next_deadline = now + self._deadline_s
+            if now - self._last_rx >= self._timeout_s:
+                self._lost_at = now
+                self._lost_reason = (f"link lost: no packet from the target {self.target[0]}:{self.target[1]} "
+                                     f"for {1000 * (now - self._last_rx):.0f} ms (link_timeout_ms "
+                                     f"{self.rig.link.link_timeout_ms:g})")
+                raise LinkLost(self._lost_reason, prev)
+            return prev
+        self._last_rx = now
+        self._next_deadline = now + self._deadline_s
+        (_, _, _, _, ack, tick, status, time_s, wc, d0, d1, d2, m0, m1, m2, rtt, g0, g1, g2, aux, missed, late,
+         rxc) = best
+        wrist, digits, torques, drums = self._cal.sensor_si(wc, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2))
+        s = SensorSample(time_s, tick, wrist, digits, torques, drums)
+        self._sample = s
+        self._aux_v = aux
+        self.status = status
+        self._target_counters = (missed, late, rxc)
+        if rtt != wire.RTT_NONE:
+            self.rtt_hist[min(rtt // _RTT_BIN_US, _RTT_BINS - 1)] += 1
+            self.rtt_n += 1
+            if rtt > self.rtt_max_us:
+                self.rtt_max_us = rtt
+        if ack >= self._arm_seq:  # the target has applied this trial's arming command
+            self._clearing = False
+            if status & (wire.ST_ESTOP | wire.ST_AMP_FAULT | wire.ST_WATCHDOG):
+                if status & wire.ST_ESTOP:
+                    raise HardwareEstop("hardware E-STOP pressed (the target's E-stop input)", s)
+                if status & wire.ST_AMP_FAULT:
+                    raise AmplifierFault("amplifier fault: a drive or the wrist amplifier reports a fault; "
+                                         "check the drives before re-arming", s)
+                raise TargetWatchdog(f"the target's watchdog disabled the drives (no command for "
+                                     f"{self.target_watchdog_ms} ms)", s)
+        return s
+
+    def _drain(self):  # noqa: ANN202
+        """What queued up between trials: the newest SENSOR (kept for the first read), the rest dropped."""
+        sock, newest = self._sock, None
+        assert sock is not None
+        while True:
+            try:
+                n = sock.recv_into(self._buf)
+            except BlockingIOError:
+                return newest
+            except ConnectionRefusedError:
+                continue
+            f = self._datagram(n)
+            if f is not None:
+                newest = f
+                self._target_counters = (f[20], f[21], f[22])
+
+    def _datagram(self, n: int):  # noqa: ANN202 - the SENSOR fields as a tuple, or None
+        data = memoryview(self._buf)[:n]
+        try:
+            kind = wire.peek_type(data)
+        except wire.WireError:
+            self.corrupt += 1
+            return None
+        if kind != wire.SENSOR:
+            return None  # a late HELLO_ACK
+        f = wire.SENSOR_FIELDS.unpack_from(data, 0)
+        seq = f[3]
+        last = self._rx_seq
+        if seq <= last:
+            if seq == last:
+                self.duplicate += 1
+            else:
+                self.out_of_order += 1
+                if self.lost > 0:
+                    self.lost -= 1  # counted lost at the gap; it came after all
+            return None
+        if last and seq > last + 1:
+            self.lost += seq - last - 1
+        self._rx_seq = seq
+        return f
+
+    def write(self, command: RigCommand) -> None:
+        sock = self._sock
+        if sock is None:
+            raise RuntimeError("UdpBackend.write(): not connected; call open() first")
+        seq = self._tx_seq = self._tx_seq + 1
+        flags = wire.CMD_ENABLE if command.drives_enabled and self._lost_at is None else 0
+        if self._clearing:
+            flags |= wire.CMD_CLEAR_FAULTS
+        wv, dv = self._cal.command_raw(command.wrist_torque_cmd_nm, command.motor_angle_cmd_deg)
+        pkt = self._enc.encode(seq, self._rx_seq, flags, wv, dv, self._target_deg, self._bench_ref,
+                               self._posture, self._mode)
+        with contextlib.suppress(BlockingIOError, ConnectionRefusedError):  # the target is down: read() notices
+            sock.send(pkt)
+
+    # --- figures ----------------------------------------------------------------------------
+    def _reset_stats(self, target_counters: tuple[int, int, int]) -> None:
+        self.lost = self.superseded = self.out_of_order = self.duplicate = self.corrupt = self.stale = 0
+        self.rtt_hist = [0] * _RTT_BINS
+        self.rtt_n = 0
+        self.rtt_max_us = 0
+        self._target_counters = target_counters
+        self._target_base = target_counters
+
+    def rtt_percentile_ms(self, q: float) -> float:
+        """The q-quantile (0–1) of the target-measured round trip this trial (bin upper edge), NaN if none."""
+        if not self.rtt_n:
+            return math.nan
+        want = q * self.rtt_n
+        acc = 0
+        for i, c in enumerate(self.rtt_hist):
+            acc += c
+            if acc >= want and c:
+                return (i + 1) * _RTT_BIN_US / 1000.0
+        return self.rtt_max_us / 1000.0
+
+    def link_stats(self) -> dict[str, float]:
+        """This trial's link figures (docs/hardware.md §4): the four recorded as trial attributes first."""
+        missed, late, rxc = (a - b for a, b in zip(self._target_counters, self._target_base, strict=True))
+        return {
+            "link_packets_lost": float(self.lost),
+            "link_packets_late": float(self.superseded + self.out_of_order + late),
+            "link_packets_corrupt": float(self.corrupt + rxc),
+            "link_rtt_p99_ms": self.rtt_percentile_ms(0.99),
+            "link_packets_duplicate": float(self.duplicate),
+            "link_stale_ticks": float(self.stale),
+            "link_commands_missed": float(missed),
+            "link_rtt_p50_ms": self.rtt_percentile_ms(0.5),
+            "link_rtt_p999_ms": self.rtt_percentile_ms(0.999),
+            "link_rtt_max_ms": self.rtt_max_us / 1000.0,
+        }
+
+
+def _suppress_os() -> contextlib.suppress:
+    return contextlib.suppress(OSError)
