@@ -32,6 +32,10 @@ _RTT_BINS = 10_000
 """RTT histogram: 10 µs bins up to 100 ms (the last bin holds everything above)."""
 
 
+LOCKSTEP_LINK_TIMEOUT_S = 0.25
+"""The link timeout against a lockstep emulator (not real time: a loaded machine may pause either side)."""
+
+
 class UdpBackend(Backend):
     def __init__(self, rig: Rig, device: DeviceParams | None = None) -> None:
         self.rig = rig
@@ -127,6 +131,7 @@ class UdpBackend(Backend):
                     assert isinstance(a, wire.HelloAck)
                     if a.ack == self._tx_seq or ack is None:
                         ack = a
+                        break  # what follows is the stream: leave it queued
         if ack.rig_id != name:
             sock.close()
             raise HandshakeError(f"rig {name}: the target at {where} answers as rig {ack.rig_id!r}; connect to "
@@ -139,7 +144,8 @@ class UdpBackend(Backend):
             raise HandshakeError(f"rig {name}: the target ticks every {ack.tick_period_us} µs, the rig file's "
                                  f"device every {1e6 * self.device.dt_s:g} µs; make them agree")
         self.target_flags, self.target_watchdog_ms, self.status = ack.target_flags, ack.watchdog_ms, ack.status
-        if ack.target_flags & wire.TF_LOCKSTEP:  # not real time: the emulator may be descheduled a while
+        if ack.target_flags & wire.TF_LOCKSTEP:  # not real time: either side may be descheduled a while
+            self._timeout_s = max(self._timeout_s, LOCKSTEP_LINK_TIMEOUT_S)
             self._deadline_s = min(4 * self._deadline_s, self._timeout_s / 2)
         self._sock = sock
         self._rx_seq = 0
@@ -218,13 +224,21 @@ class UdpBackend(Backend):
                 best = f
         now = time.perf_counter()
         if best is None:
-            self.stale += 1
             self._next_deadline = now + self._deadline_s
+            if now - self._last_rx < self._timeout_s and prev.counter < 0:
+                # no sample yet this session: never hand out the placeholder; a command with the drives
+                # off makes a lockstep target send its next packet (a free-running one just keeps going)
+                self._tx_seq += 1
+                with contextlib.suppress(BlockingIOError, ConnectionRefusedError):
+                    sock.send(self._enc.encode(self._tx_seq, self._rx_seq, 0, 0.0, (0.0, 0.0, 0.0), math.nan,
+                                               math.nan, self._posture, self._mode))
+                return self.read()
+            self.stale += 1
             if now - self._last_rx >= self._timeout_s:
                 self._lost_at = now
                 self._lost_reason = (f"link lost: no packet from the target {self.target[0]}:{self.target[1]} "
-                                     f"for {1000 * (now - self._last_rx):.0f} ms (link_timeout_ms "
-                                     f"{self.rig.link.link_timeout_ms:g})")
+                                     f"for {1000 * (now - self._last_rx):.0f} ms (link timeout "
+                                     f"{1000 * self._timeout_s:g} ms)")
                 raise LinkLost(self._lost_reason, prev)
             return prev
         self._last_rx = now

@@ -35,6 +35,9 @@ from app.core.samples import RigCommand
 from app.devices.rig_file import Rig
 from app.devices.udp import wire
 
+LOCKSTEP_WATCHDOG_S = 1.0
+"""The watchdog in lockstep (wall time): the rig file's period, but at least this."""
+
 
 @dataclass(frozen=True)
 class Faults:
@@ -69,6 +72,8 @@ class TargetEmulator:
         self._log = log or _print
         self.dt_s = rig.device.dt_s
         self.watchdog_s = rig.link.target_watchdog_ms / 1000.0
+        if lockstep:  # wall time, not ticks: a loaded machine may pause the host longer than a real one would
+            self.watchdog_s = max(self.watchdog_s, LOCKSTEP_WATCHDOG_S)
         self.watchdog_ticks = max(1, int(round(self.watchdog_s / self.dt_s)))
         self._rng = random.Random(f"faults-{seed}")
         offsets = random.Random()  # unseeded on purpose: a new zero at every start
