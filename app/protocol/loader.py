@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,7 @@ from app.protocol.schema import (
     ALLOWED_MODES,
     BLOCK_KEYS,
     BUILTIN,
+    DEVICE_CONSTANTS,
     DEVICE_LIMITS,
     INVALID,
     MAX_DURATION_S,
@@ -58,9 +60,12 @@ __all__ = ["ProtocolError", "describe_plan", "load_plan", "validate_paths", "che
 Layer = dict[str, Setting]
 
 
-def load_plan(path: str | Path) -> Plan:
-    """Load and validate one protocol; raise `ProtocolError` with every message if it is invalid."""
-    plan, messages = _compile(path)
+def load_plan(path: str | Path, device: DeviceParams | None = None) -> Plan:
+    """Load and validate one protocol; raise `ProtocolError` with every message if it is invalid.
+
+    `device`: the rig's (its rig file's `device:`; default the built-in one). The protocol's `device:`
+    may only lower its limits."""
+    plan, messages = _compile(path, device)
     if plan is None:
         raise ProtocolError(messages)
     return plan
@@ -81,7 +86,7 @@ def validate_paths(paths: Iterable[str | Path]) -> list[str]:
     return messages
 
 
-def _compile(path: str | Path) -> tuple[Plan | None, list[str]]:
+def _compile(path: str | Path, device: DeviceParams | None = None) -> tuple[Plan | None, list[str]]:
     shown = str(path)
     report = Report(shown)
     file = Path(path)
@@ -94,7 +99,7 @@ def _compile(path: str | Path) -> tuple[Plan | None, list[str]]:
         report.add(1, "protocol", f"cannot read the file: {exc.strerror or exc}")
         return None, report.messages
     try:
-        plan = _compile_text(text, file, shown, report)
+        plan = _compile_text(text, file, shown, report, device or DeviceParams())
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         context = f" ({exc.context}, line {exc.context_mark.line + 1})" if exc.context and exc.context_mark else ""
@@ -113,7 +118,7 @@ def _compile(path: str | Path) -> tuple[Plan | None, list[str]]:
     return plan, []
 
 
-def _compile_text(text: str, file: Path, shown: str, report: Report) -> Plan | None:
+def _compile_text(text: str, file: Path, shown: str, report: Report, device: DeviceParams) -> Plan | None:
     tree, problems = parse_tree(text)
     for problem in problems:
         report.add(problem.line, problem.path, problem.text)
@@ -123,7 +128,7 @@ def _compile_text(text: str, file: Path, shown: str, report: Report) -> Plan | N
     if not isinstance(tree, YMap):
         report.add(tree.line, "protocol", "must be a mapping with name, description and blocks at the top level")
         return None
-    compiler = _Compiler(report, TrajectoryReader(file.parent, report))
+    compiler = _Compiler(report, TrajectoryReader(file.parent, report), device)
     trials = compiler.run(tree)
     if trials is None or report:
         return None
@@ -132,12 +137,13 @@ def _compile_text(text: str, file: Path, shown: str, report: Report) -> Plan | N
 
 
 class _Compiler:
-    def __init__(self, report: Report, trajectories: TrajectoryReader) -> None:
+    def __init__(self, report: Report, trajectories: TrajectoryReader, device: DeviceParams) -> None:
         self.r = report
         self.trajectories = trajectories
         self.name = ""
         self.description = ""
-        self.device = DeviceParams()
+        self.rig_device = device
+        self.device = device
         self.device_settings: Layer = {}
         self.top_gains: Layer = {}
 
@@ -165,17 +171,29 @@ class _Compiler:
         return trials
 
     def _read_device(self, node: YNode, line: int) -> None:
-        settings = read_overrides(node, line, "device", self.r, DeviceParams) or {}
-        built_in = DeviceParams()
+        """`device:` may lower the rig's limits (DEVICE_LIMITS); its physical constants are the rig file's."""
+        mapping = require_map(node, line, "device", self.r, "device limits")
+        if mapping is None:
+            return
+        for key, key_line in mapping.key_lines.items():
+            if key in DEVICE_CONSTANTS:
+                self.r.add(key_line, f"device.{key}", f"a physical constant of the device, set in the rig file "
+                                                      f"(rigs/*.yaml, device:); a protocol may only lower a limit: "
+                                                      f"{', '.join(DEVICE_LIMITS)}")
+        limits = YMap({k: v for k, v in mapping.items.items() if k not in DEVICE_CONSTANTS}, mapping.line,
+                      {k: v for k, v in mapping.key_lines.items() if k not in DEVICE_CONSTANTS})
+        settings = read_overrides(limits, line, "device", self.r, DeviceParams) or {}
+        rig = self.rig_device
+        shown = "built-in" if rig == DeviceParams() else "rig's"
         for key in DEVICE_LIMITS:
             s = settings.get(key)
-            if s is not None and s.value > getattr(built_in, key):
-                self.r.add(s.line, s.path, f"{s.value:g} is above the device's built-in {getattr(built_in, key):g}; "
+            if s is not None and s.value > getattr(rig, key):
+                self.r.add(s.line, s.path, f"{s.value:g} is above the device's {shown} {getattr(rig, key):g}; "
                                            "a protocol may lower a device limit, never raise it")
                 del settings[key]
         self.device_settings = settings
         with contextlib.suppress(ParameterError):  # already reported by read_overrides
-            self.device = DeviceParams(**{k: s.value for k, s in settings.items()})
+            self.device = replace(rig, **{k: s.value for k, s in settings.items()})
 
     # --- blocks and trials -------------------------------------------------------------------
     def _block(self, node: YNode, path: str, defaults: Layer, seen: dict[str, int]) -> list[TrialSpec]:

@@ -38,6 +38,8 @@ MAX_DURATION_S = 3600.0
 DEVICE_LIMITS = ("wrist_torque_max_nm", "wrist_range_deg", "ankle_range_deg", "toe_torque_max_nm",
                  "heel_torque_max_nm", "motor_velocity_max_deg_s")
 """Device fields that are safety limits: a protocol may lower them, never raise them."""
+DEVICE_CONSTANTS = tuple(f.name for f in fields(DeviceParams) if f.name not in DEVICE_LIMITS)
+"""The device's physical constants: the rig file's (`rigs/*.yaml`, `device:`), never a protocol's."""
 
 
 class _Invalid:

@@ -78,7 +78,8 @@ def prepare(args: argparse.Namespace):
     args.backend = rig.backend if rig is not None else (args.backend or "sim")
     setup = SessionSetup(participant=args.participant, protocol_path=args.protocol or "", out_dir=args.out,
                          toe_offset_deg=args.toe_offset_deg, height_m=args.height_m, wrist_side=args.wrist_side,
-                         resume_path=args.resume or "", backend=args.backend, seed=args.seed)
+                         resume_path=args.resume or "", backend=args.backend, seed=args.seed,
+                         rig_device=rig.device if rig is not None else None)
     try:
         session = resolve(setup)
     except BadInput as err:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from app import __version__
-from app.core.params import Fit, ParameterError
+from app.core.params import DeviceParams, Fit, ParameterError
 from app.protocol.spec import Plan
 from app.recording.recorder import RecorderError, SessionRecorder
 from app.recording.records import SessionMeta, now_iso
@@ -46,12 +46,13 @@ def make_fit(answers: _FitAnswers, base: Fit | None = None) -> Fit:
         raise BadInput(f"fit: {err}") from None
 
 
-def load_checked(path: str) -> Plan:
-    """The protocol's plan; every problem (`FILE:LINE: field: what; allowed`) as one BadInput."""
+def load_checked(path: str, device: DeviceParams | None = None) -> Plan:
+    """The protocol's plan (on the rig's `device`, default the built-in one); every problem
+    (`FILE:LINE: field: what; allowed`) as one BadInput."""
     from app.protocol.loader import ProtocolError, load_plan
 
     try:
-        return load_plan(path)
+        return load_plan(path, device)
     except ProtocolError as err:
         raise BadInput("\n".join(err.messages)) from None
 
@@ -75,6 +76,8 @@ class SessionSetup:
     """Pace of the simulated rig (multiple of real time)."""
     screen: int = -1
     """Index of the participant's screen in QGuiApplication.screens(); −1: the last one."""
+    rig_device: DeviceParams | None = None
+    """The rig file's device (physical constants and limits); None: the built-in one."""
 
 
 @dataclass(frozen=True)
@@ -118,7 +121,7 @@ def resolve(setup: SessionSetup) -> ResolvedSession:
         raise BadInput("participant ID: enter the participant's ID (e.g. P03)")
     if not setup.protocol_path:
         raise BadInput("protocol: choose a protocol file (.yaml)")
-    plan = load_checked(setup.protocol_path)
+    plan = load_checked(setup.protocol_path, setup.rig_device)
     if not plan.trials:
         raise BadInput(f"{setup.protocol_path}: the protocol has no trials")
     fit = make_fit(setup)
@@ -140,7 +143,7 @@ def _resolve_resume(setup: SessionSetup) -> ResolvedSession:
         raise BadInput(f"resume: {setup.resume_path} is being recorded by another process "
                        f"({attrs.get('writer', '')}); stop that run first")
     proto_path = setup.protocol_path or str(attrs["protocol_path"])
-    plan = load_checked(proto_path)
+    plan = load_checked(proto_path, setup.rig_device)
     if plan.yaml_text != str(attrs["protocol_yaml"]):
         raise BadInput(f"resume: {proto_path} changed since the session started; restore it "
                        "(the original text is in the file's 'protocol_yaml' attribute) or start a new session")

@@ -68,7 +68,11 @@ EXPECTED: dict[str, list[tuple[int, str]]] = {
     "ilc_on_torque.yaml": [(11, "blocks[0].trials[0].ilc: iterative learning (Eq. 1) only works in position "
                                 "mode, but blocks[0].mode is 'torque'; set ilc: null for torque trials")],
     "gains_out_of_bounds.yaml": [(9, "blocks[0].gains.k_l: must be within 0–1, got 1.5")],
-    "device_invalid.yaml": [(4, "device.sample_rate_hz: must be positive, got 0.0")],
+    "device_invalid.yaml": [(4, "device.wrist_torque_max_nm: must be positive, got 0.0")],
+    "device_constant_set.yaml": [(4, "device.capstan_ratio: a physical constant of the device, set in the rig "
+                                     "file (rigs/*.yaml, device:); a protocol may only lower a limit: "
+                                     "wrist_torque_max_nm, wrist_range_deg, ankle_range_deg, toe_torque_max_nm, "
+                                     "heel_torque_max_nm, motor_velocity_max_deg_s")],
     "device_limit_raised.yaml": [(4, "device.ankle_range_deg: 25 is above the device's built-in 19; a protocol "
                                      "may lower a device limit, never raise it")],
     "torque_limit_above_device.yaml": [(5, "defaults.gains.wrist_torque_limit_nm: 1.5 N·m is above the device's "

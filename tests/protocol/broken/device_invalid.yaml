@@ -1,7 +1,7 @@
 name: device_invalid
-description: A sample rate of zero.
+description: A torque limit of zero.
 device:
-  sample_rate_hz: 0
+  wrist_torque_max_nm: 0
 blocks:
   - name: walking
     kind: testing
