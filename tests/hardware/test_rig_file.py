@@ -110,11 +110,11 @@ def test_a_protocol_lowers_the_rigs_limits_and_never_sets_a_constant(tmp_path):
 
     from app.protocol.loader import ProtocolError, load_plan
 
-    rig_device = replace(DeviceParams(), wrist_torque_max_nm=0.8, capstan_ratio=30.0)
+    rig_device = replace(DeviceParams(), heel_torque_max_nm=90.0, capstan_ratio=30.0)
     text = (ROOT / "protocols" / "demo.yaml").read_text()
     p = tmp_path / "p.yaml"
-    p.write_text(text.replace("blocks:\n", "device: {wrist_torque_max_nm: 0.9}\nblocks:\n", 1))
-    with pytest.raises(ProtocolError, match="0.9 is above the device's rig's 0.8"):
+    p.write_text(text.replace("blocks:\n", "device: {heel_torque_max_nm: 95}\nblocks:\n", 1))
+    with pytest.raises(ProtocolError, match="95 is above the device's rig's 90"):
         load_plan(p, rig_device)
     plan = load_plan(ROOT / "protocols" / "demo.yaml", rig_device)
     assert plan.trials[0].device == rig_device
