@@ -5,7 +5,7 @@
     teleop run --resume FILE              continue a session from its first trial not completed
     teleop analyze SESSION.h5 ...         the paper's analysis: table, summary.json, figures, report
     teleop gui ...                        the session GUI (experimenter + participant windows)
-    teleop rig check|serve|zero ...       rig files, the target emulator, zeroing (docs/hardware.md)
+    teleop rig check|serve ...            rig files, the target emulator (docs/hardware.md)
 
 Exit codes: 0 success; 2 bad input (the message says what to fix); 3 a trial was aborted or
 interrupted; 130 stopped by Ctrl+C.

@@ -1,4 +1,4 @@
-"""`teleop rig check | serve | zero`: the rig file's commands (docs/hardware.md)."""
+"""`teleop rig check | serve`: the rig file's commands (docs/hardware.md)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ EXIT_OK, EXIT_BAD_INPUT = 0, 2
 
 
 def add_rig_parser(sub: argparse._SubParsersAction) -> None:
-    rig = sub.add_parser("rig", help="rig files: check one, serve the target emulator, zero the sensors")
+    rig = sub.add_parser("rig", help="rig files: check them, serve the target emulator")
     rs = rig.add_subparsers(dest="rig_command", metavar="RIG_COMMAND")
     c = rs.add_parser("check", help="validate rig files; exit 2 with every problem listed")
     c.add_argument("rigs", nargs="+", metavar="RIG.yaml")
@@ -33,10 +33,6 @@ def add_rig_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--toe-offset-deg", type=float, default=None)
     s.add_argument("--max-sessions", type=int, default=0, help="exit after N host sessions (0: never)")
 
-    z = rs.add_parser("zero", help="tare the gauges and record encoder offsets at the known pose")
-    z.add_argument("rig", metavar="RIG.yaml")
-    z.add_argument("--samples", type=int, default=500, help="samples averaged (default 500, 0.5 s)")
-
 
 def rig_command(args: argparse.Namespace) -> int:
     if args.rig_command == "check":
@@ -45,11 +41,7 @@ def rig_command(args: argparse.Namespace) -> int:
         from app.devices.udp.emulator import serve_main
 
         return serve_main(args)
-    if args.rig_command == "zero":
-        from app.devices.udp.zero import zero_main
-
-        return zero_main(args)
-    print("teleop rig: give check, serve or zero (teleop rig --help)", file=sys.stderr)
+    print("teleop rig: give check or serve (teleop rig --help)", file=sys.stderr)
     return EXIT_BAD_INPUT
 
 

@@ -11,7 +11,7 @@ offset_deg`; a strain gauge `N·m = nm_per_v·(volts − offset_v)`; the wrist a
 v_per_nm·N·m + offset_v`, a drum drive `volts = v_per_deg·deg + offset_v`. Every analog output stays
 within ±`output_range_v` at the device's limits (checked here).
 
-A calibration file written by `teleop rig zero` (`<rig stem>.zero-YYYYMMDD-HHMMSS.yaml`, beside the rig
+A zero file (to be written by `teleop rig zero`, not built yet) (`<rig stem>.zero-YYYYMMDD-HHMMSS.yaml`, beside the rig
 file) overrides the gauge offsets and encoder offsets; the newest one is applied when `zero: latest`.
 """
 
