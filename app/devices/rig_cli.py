@@ -27,7 +27,7 @@ def add_rig_parser(sub: argparse._SubParsersAction) -> None:
                    help="press the hardware E-stop at target time S s (stays pressed)")
     s.add_argument("--amp-fault-at", type=float, default=None, metavar="S", help="an amplifier fault at S s")
     s.add_argument("--gauge-offset-sd-v", type=float, default=0.0, metavar="V",
-                   help="gauge zero offsets drawn anew at every start (SD, volts); tare with `teleop rig zero`")
+                   help="gauge zero offsets drawn anew at every start (SD, volts); off by default")
     s.add_argument("--seed", type=int, default=0, help="seed of the simulated rig, participant and faults")
     s.add_argument("--height-m", type=float, default=None, help="the fit the simulated rig is built with")
     s.add_argument("--toe-offset-deg", type=float, default=None)
