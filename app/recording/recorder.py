@@ -314,6 +314,10 @@ class TrialWriter:
         """The trial's `notes` attribute (the experimenter's free text), written with the next block."""
         self._pending["notes"] = str(text)
 
+    def add_attrs(self, attrs: dict[str, float | int | str]) -> None:
+        """More trial attributes (a hardware link's statistics), written with the next block."""
+        self._pending.update(attrs)
+
     def flush(self) -> None:
         """Write and commit everything buffered now."""
         self._check_active()

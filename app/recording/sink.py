@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 
 from app.protocol.spec import TrialSpec
 from app.recording.recorder import SessionRecorder, TrialAttrs, TrialWriter
@@ -23,10 +24,15 @@ def trial_attrs(index: int, spec: TrialSpec) -> TrialAttrs:
 
 
 class RecorderSink:
-    """One trial group per TrialStart … TrialEnd; the rows go straight to the open `TrialWriter`."""
+    """One trial group per TrialStart … TrialEnd; the rows go straight to the open `TrialWriter`.
 
-    def __init__(self, recorder: SessionRecorder) -> None:
+    `trial_extras`: a callable giving more trial attributes at each trial's end (the UDP link's
+    `link_stats`)."""
+
+    def __init__(self, recorder: SessionRecorder,
+                 trial_extras: Callable[[], dict[str, float]] | None = None) -> None:
         self.recorder = recorder
+        self.trial_extras = trial_extras
         self.tw: TrialWriter | None = None
         self.notes: dict[int, str] = {}
 
@@ -52,6 +58,8 @@ class RecorderSink:
             note = self.notes.pop(rec.index, rec.notes)
             if note:
                 self.tw.set_note(note)
+            if self.trial_extras is not None:
+                self.tw.add_attrs(self.trial_extras())  # written with the trial's last block
             self.tw.event(rec.duration_s, "trial_end", f"{rec.status}: {rec.reason}" if rec.reason else rec.status)
             self.tw.end(rec.status, rec.reason, rec.duration_s, rec.late_ticks)
             self.tw = None

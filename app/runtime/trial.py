@@ -18,6 +18,7 @@ from app.core.controller import Controller
 from app.core.params import Fit
 from app.core.vocabulary import TrialStatus, XAxis
 from app.devices.backend import Backend
+from app.devices.errors import RigFault
 from app.protocol.spec import TrialSpec
 from app.recording.schema import ROW_FIELDS, descriptor
 from app.runtime.gc_pause import collector_paused
@@ -131,7 +132,14 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
         has_reference = ref == ref  # NaN: no benchtop reference this tick
         if has_reference:
             set_rig_reference(ref)
-        s = read()
+        try:
+            s = read()
+        except RigFault as fault:  # the rig stops the trial (hardware E-STOP, link lost...): safe state now
+            s = fault.sample
+            ctrl.estop(t, fault.reason)
+            if not stopping:
+                stopping = True
+                status, reason = fault.status, fault.reason
         meas = rig_measured() if has_reference else nan
         out = ctrl.step(t, s)  # a native call when compiled (a bound method in a local is not)
         if on_time:  # the target is a function of time; the display wraps it every window
