@@ -6,8 +6,8 @@ import os as _os
 # 1 kHz loop needs (they showed as 8 % of a headless run's CPU). Must precede numpy's first import.
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from app.compiled import use_fresh_build as _use_fresh_build  # noqa: E402
-
 __version__ = "0.1.0"
 
-_use_fresh_build()  # compiled hot path when its build matches the sources (app/compiled.py)
+# Which build of the hot path runs (compiled or the sources) is decided by the entry points — the
+# command line (app/cli.py), the control process (app/runtime/control/process.py), the tests and
+# benchmarks — with `app.compiled.use_fresh_build()`, before any hot-path module is imported.

@@ -16,6 +16,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from app.compiled import use_fresh_build
+
+use_fresh_build()  # before any hot-path module is imported: compiled when its build matches the sources
+
 EXIT_OK, EXIT_BAD_INPUT, EXIT_TRIAL_FAILED, EXIT_SIGINT = 0, 2, 3, 130
 
 

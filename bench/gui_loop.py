@@ -30,6 +30,10 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from app.compiled import use_fresh_build  # noqa: E402
+
+use_fresh_build()  # an entry point: compiled hot path when its build matches the sources
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
 import numpy as np  # noqa: E402

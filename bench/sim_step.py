@@ -20,6 +20,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from app.compiled import use_fresh_build  # noqa: E402
+
+use_fresh_build()  # an entry point: compiled hot path when its build matches the sources
+
 from app.core.kinematics import ankle_to_digits  # noqa: E402
 from app.core.samples import RigCommand  # noqa: E402
 from app.devices.sim.backend import SimBackend  # noqa: E402

@@ -26,6 +26,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from app.compiled import use_fresh_build  # noqa: E402
+
+use_fresh_build()  # an entry point: compiled hot path when its build matches the sources
+
 
 def start_emulator(rig: Path, *args: str) -> tuple[subprocess.Popen, Path]:
     proc = subprocess.Popen([sys.executable, "-m", "app", "rig", "serve", "--rig", str(rig), "--port", "0", *args],

@@ -4,3 +4,7 @@ import os
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+from app.compiled import use_fresh_build  # noqa: E402
+
+use_fresh_build()  # the tests are an entry point: compiled hot path when its build matches the sources

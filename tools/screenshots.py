@@ -18,6 +18,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from app.compiled import use_fresh_build  # noqa: E402
+
+use_fresh_build()  # an entry point: compiled hot path when its build matches the sources
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
 

@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 from datetime import datetime
 
 import app
-import app.compiled
 from app.core.vocabulary import FINAL_TRIAL_STATUSES, TrialStatus
 from app.core.vocabulary import SESSION_STATUSES as _SESSION_STATUSES
 
@@ -51,8 +50,9 @@ class SessionMeta:
     """The loop's pinned core (`cpu N`) or `none: <reason>`; empty for a headless run."""
     core_keeper: str = ""
     """`cpu N at SCHED_IDLE` when the loop's core was kept busy during trials, or `none: <reason>`."""
-    hot_path: str = field(default_factory=lambda: app.compiled.STATUS[1])
-    """Which build of the 1 kHz path ran: compiled by mypyc, or the Python sources and why (same rows)."""
+    hot_path: str = ""
+    """Which build of the 1 kHz path ran: compiled by mypyc, or the Python sources and why (same rows);
+    the caller passes `app.compiled.STATUS[1]`."""
     software_version: str = app.__version__
     start_time: str = field(default_factory=now_iso)
     """ISO 8601 with timezone; also names the file."""

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import app.compiled
 from app import __version__
 from app.core.params import Fit
 from app.protocol.spec import Plan
@@ -102,7 +103,8 @@ def prepare(args: argparse.Namespace):
                            protocol_path=args.protocol, protocol_yaml=plan.yaml_text, software_version=__version__,
                            start_time=now_iso(), backend=args.backend, seed=args.seed,
                            fit_toe_offset_deg=fit.toe_offset_deg, fit_height_m=fit.height_m,
-                           wrist_side=fit.wrist_side, realtime_priority="virtual")
+                           wrist_side=fit.wrist_side, realtime_priority="virtual",
+                           hot_path=app.compiled.STATUS[1])
         Path(args.out).mkdir(parents=True, exist_ok=True)
         recorder = SessionRecorder.create(args.out, meta, fsync=fsync)
     except (RecorderError, SessionFileError) as err:

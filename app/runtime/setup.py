@@ -179,7 +179,7 @@ def open_recorder(session: ResolvedSession, status: ControlStatus) -> SessionRec
                            seed=session.seed, fit_toe_offset_deg=session.fit.toe_offset_deg,
                            fit_height_m=session.fit.height_m, wrist_side=session.fit.wrist_side,
                            realtime_priority=status.realtime_priority, loop_affinity=status.affinity,
-                           core_keeper=status.core_keeper)
+                           core_keeper=status.core_keeper, hot_path=status.hot_path)
         return SessionRecorder.create(setup.out_dir, meta, **RECORDER_OPTIONS)
     except (RecorderError, SessionFileError) as err:
         raise BadInput(str(err)) from None

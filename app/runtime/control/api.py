@@ -82,6 +82,8 @@ class ControlStatus:
     """The loop's clock: `realtime`, `realtime xF` (simulated rig at F × real time) or `virtual`."""
     core_keeper: str = ""
     """`cpu N at SCHED_IDLE` (the loop's core is kept busy during trials) or `none: <reason>`."""
+    hot_path: str = ""
+    """Which build of the 1 kHz path the loop runs (`app.compiled.STATUS`), recorded in the file."""
 
 
 class ControlLink(ABC):

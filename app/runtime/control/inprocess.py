@@ -72,8 +72,10 @@ class InProcessControl(ControlLink):
         if self.config.backend != "sim":
             raise ValueError(f"backend {self.config.backend!r}: the in-process link drives only the simulated rig")
         self._started = True
+        import app.compiled
+
         return ControlStatus(realtime_priority="none: in-process simulated rig (no control process)",
-                             pid=os.getpid())
+                             pid=os.getpid(), hot_path=app.compiled.STATUS[1])
 
     def send(self, command: StartTrial | Abort | EStop | Quit) -> None:
         if self._dead:

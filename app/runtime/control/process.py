@@ -32,6 +32,10 @@ SIGINT is ignored (Ctrl+C in a terminal reaches the whole process group; the GUI
 
 from __future__ import annotations
 
+from app.compiled import use_fresh_build
+
+use_fresh_build()  # an entry point (the spawned process imports this module first): before the hot path
+
 import dataclasses
 import math
 import os
@@ -43,6 +47,7 @@ import time
 import traceback
 from collections import deque
 
+import app.compiled
 from app.core.params import DeviceParams
 from app.runtime.clock import VirtualClock
 from app.runtime.control.api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
@@ -191,7 +196,7 @@ class ControlProcess:
                 keeper = "none: the loop has no real-time priority and pinned core"
         self.link[CTRL_BEAT] = time.monotonic()
         self.out.send(0, ControlStatus(pr.scheduler, os.getpid(), affinity=pr.affinity, clock=self.rt.name,
-                                       core_keeper=keeper))
+                                       core_keeper=keeper, hot_path=app.compiled.STATUS[1]))
         self.link[STATE] = IDLE
         try:
             while not self.quit:
