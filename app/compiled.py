@@ -1,7 +1,7 @@
 """The 1 kHz hot path's compiled build: which modules, whether they are in use, and why not.
 
 The controller core, the simulated rig and the trial loop are plain, type-annotated Python. To reach
-DESIGN.md §7's ≥ 100× real time on one core, `pip install -e .` also compiles exactly these modules
+the ≥ 100× real time on one core, `pip install -e .` also compiles exactly these modules
 with mypyc (setup.py) into C extensions that sit beside their sources; the sources stay the truth
 and the two give bit-identical runs (tests/test_compiled_build.py). Python imports an extension
 before a source of the same name, so a compiled module would shadow later edits of its source; to

@@ -6,8 +6,9 @@ import math
 from abc import ABC, abstractmethod
 
 from app.core.samples import RigCommand, SensorSample
+from app.core.vocabulary import Posture
 
-POSTURES = ("seated", "standing", "walking", "benchtop")
+POSTURES: tuple[str, ...] = tuple(str(p) for p in Posture)
 
 
 class Backend(ABC):
@@ -23,7 +24,7 @@ class Backend(ABC):
 
     @abstractmethod
     def set_condition(self, posture: str, mode: str) -> None:
-        """Set what the rig is doing for the next trial (posture of DESIGN.md §4, control mode)."""
+        """Set what the rig is doing for the next trial (posture: `app.core.vocabulary.Posture`, control mode)."""
 
     @abstractmethod
     def read(self) -> SensorSample: ...

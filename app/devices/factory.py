@@ -9,32 +9,15 @@ emulator `teleop rig serve`; it needs the rig file), or a lab's own backend regi
 
 from __future__ import annotations
 
-from importlib import metadata
-
 from app.core.params import DeviceParams, Fit
 from app.devices.backend import Backend
+from app.devices.plugins import BACKENDS, BUILT_IN, ENTRY_POINT_GROUP, available_backends, plugin_backends
 
-ENTRY_POINT_GROUP = "wrist_teleop.backends"
-BUILT_IN: tuple[str, ...] = ("sim", "udp")
-BACKENDS: tuple[str, ...] = BUILT_IN
-"""Names accepted by `make_backend` (`--backend`) without a plugin; `available_backends()` adds plugins."""
-
+__all__ = ["BACKENDS", "BUILT_IN", "ENTRY_POINT_GROUP", "UnknownBackend", "available_backends", "make_backend",
+           "plugin_backends"]
 
 class UnknownBackend(ValueError):
     """A backend name that is not one of `available_backends()`."""
-
-
-def plugin_backends() -> dict[str, metadata.EntryPoint]:
-    """The backends installed packages register under `wrist_teleop.backends` (built-in names win)."""
-    try:
-        eps = metadata.entry_points(group=ENTRY_POINT_GROUP)
-    except Exception:  # a broken distribution's metadata must not stop the sim rig
-        return {}
-    return {ep.name: ep for ep in eps if ep.name not in BUILT_IN}
-
-
-def available_backends() -> tuple[str, ...]:
-    return BUILT_IN + tuple(sorted(plugin_backends()))
 
 
 def make_backend(name: str, *, seed: int = 0, device: DeviceParams | None = None, fit: Fit | None = None,

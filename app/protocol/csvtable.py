@@ -1,6 +1,6 @@
 """Trajectory CSV files -> `TableTrajectory`, with every format problem reported by line.
 
-Format (DESIGN.md §4, issue 3):
+Format (docs/protocols.md):
 
     # any number of comment lines: provenance, attribution ...
     # x_axis: gait            (or stance; required)
@@ -21,9 +21,10 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from app.core.vocabulary import XAxis
 from app.protocol.spec import TableTrajectory
 
-TABLE_X_AXES = ("gait", "stance")
+TABLE_X_AXES: tuple[str, ...] = (str(XAxis.GAIT), str(XAxis.STANCE))
 HEADER = "pct,wrist_deg"
 MAX_PROBLEMS_PER_FILE = 10
 _X_AXIS_RE = re.compile(r"^#\s*x_axis\s*:\s*(.*?)\s*$")

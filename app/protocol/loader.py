@@ -1,4 +1,4 @@
-"""Protocol YAML -> validated `Plan` (DESIGN.md §4), reporting every problem with its file and line.
+"""Protocol YAML -> validated `Plan` (docs/protocols.md), reporting every problem with its file and line.
 
     plan = load_plan("protocols/day2_position_control.yaml")   # raises ProtocolError
     messages = validate_paths(["a.yaml", "b.yaml"])             # [] when all are valid

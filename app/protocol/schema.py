@@ -1,6 +1,6 @@
 """What each level of a protocol may hold, and readers that check one field each.
 
-Levels (DESIGN.md §4): top level, `defaults`, a block, a trial. `defaults`, blocks and trials share
+Levels (docs/protocols.md): top level, `defaults`, a block, a trial. `defaults`, blocks and trials share
 the *settings* below; a trial takes each setting from itself, else its block, else `defaults`, else
 the built-in value (trial > block > defaults > built-in). `gains` merge key by key in the same order,
 on top of the protocol's top-level `gains`.
@@ -17,11 +17,12 @@ from typing import Any
 
 from app.core.benchtop import BENCHTOP_MODES
 from app.core.params import DeviceParams, Gains, ParameterError
+from app.core.vocabulary import Posture
 from app.protocol.errors import Report, did_you_mean, one_of
 from app.protocol.spec import MODES
 from app.protocol.yamltree import YList, YMap, YNode, YScalar
 
-POSTURES = ("seated", "standing", "walking", "benchtop")
+POSTURES: tuple[str, ...] = tuple(str(p) for p in Posture)
 # Extension point: the benchtop tests (paper Sec. IV, app/core/benchtop.py) are modes next to the
 # walking control modes; the loader accepts any name in this tuple.
 ALLOWED_MODES: tuple[str, ...] = MODES + BENCHTOP_MODES

@@ -1,6 +1,6 @@
 """A protocol's `trajectory:` field -> `SineTrajectory` or a loaded trajectory table.
 
-Forms (DESIGN.md §4):
+Forms (docs/protocols.md):
 - inline `sine: {amplitude_deg, frequency_hz, window_s?, offset_deg?}` (against time);
 - a CSV path: relative to the protocol file, or a bare file name, looked up next to the protocol
   first and then in the repository's `trajectories/` directory;

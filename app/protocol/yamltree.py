@@ -1,6 +1,6 @@
 """YAML text -> a small tree that remembers the 1-based line of every key and value.
 
-The protocol checker needs a line for every message (DESIGN.md §4), which plain `yaml.safe_load`
+The protocol checker needs a line for every message (docs/protocols.md), which plain `yaml.safe_load`
 throws away. We compose the node graph with PyYAML's SafeLoader (marks kept), then walk it:
 mappings become `YMap`, sequences `YList`, scalars `YScalar` holding the safely constructed value
 (str, int, float, bool, None, date). Merge keys (`<<: *anchor`) are flattened as PyYAML does;

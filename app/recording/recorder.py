@@ -1,4 +1,4 @@
-"""Crash-safe HDF5 session recorder (DESIGN.md §5 and §7; format and reasoning: docs/recording_format.md).
+"""Crash-safe HDF5 session recorder (format and reasoning: docs/recording_format.md).
 
 A `kill -9` at any moment leaves a file that plain `h5py.File(path, "r")` opens, with every row but
 at most the last second:
@@ -294,10 +294,6 @@ class TrialWriter:
         self._check_at = rec.min_block_rows
         self._check_every = max(1, min(250, rec.min_block_rows))
         self._ended = False
-
-    @property
-    def rows_appended(self) -> int:
-        return self.rows_committed + len(self._rows)
 
     def append(self, row: tuple[float | bool, ...]) -> None:
         """One tick: a flat tuple of ROW_LEN floats/bools in the order of ROW_FIELDS."""

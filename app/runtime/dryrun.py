@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from app.core.params import DeviceParams, Fit, Gains
-from app.protocol.spec import SineTrajectory, TableTrajectory, TrialSpec
+from app.protocol.spec import TableTrajectory, TrialSpec
 from app.runtime.clock import VirtualClock
 from app.runtime.memory import MemorySink
 from app.runtime.trial import StopRequest, TrialResult, run_trial
@@ -34,12 +34,6 @@ def walking_spec(mode: str = "position", haptics: bool = True, duration_s: float
                      haptics=haptics, x_axis=t.x_axis, trajectory=t, duration_s=duration_s,
                      ilc_last_s=ilc_last_s if mode == "position" else None,
                      gains=gains or Gains(), device=device or DeviceParams())
-
-
-def sine_spec(amplitude_deg: float = 15.0, frequency_hz: float = 0.5, duration_s: float = 20.0,
-              posture: str = "seated", mode: str = "position") -> TrialSpec:
-    return TrialSpec(block="train", trial="sine", kind="training", posture=posture, mode=mode, haptics=False,
-                     x_axis="time", trajectory=SineTrajectory(amplitude_deg, frequency_hz), duration_s=duration_s)
 
 
 def simulate(spec: TrialSpec, seed: int = 0, fit: Fit | None = None, sim_params=None,

@@ -1,7 +1,7 @@
 """A session: the plan's trials in order, one record stream, checkpoints at trial boundaries.
 
 A trial that does not complete ends the session (the experimenter decides what next: `--resume` re-runs
-it from the start, never midway — DESIGN.md §3).
+it from the start, never midway — docs/architecture.md).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The experimenter's live plots: the last 10 s of ankle angle, ankle torque, wrist angle and torque.
 
 Fixed ranges from the device and the trial's limits, auto-range off (a 1920×1080 frame costs 2.4 ms
-this way, 5–10 ms with auto-range; DESIGN.md §7). The x axis is seconds before now (−10 … 0); the
+this way, 5–10 ms with auto-range; README, "Benchmarks"). The x axis is seconds before now (−10 … 0); the
 history is a preallocated `RollingColumns` buffer kept at 125 Hz (every 8th tick: 1250 points per
 curve, more than the plots have pixels across).
 """

@@ -16,7 +16,7 @@ from app.runtime.stream import HeelStrike, IlcOn, Record, Safety, TrialEnd
 from app.ui.live_buffer import COL
 
 LATE_TICK_S = 0.001
-"""A tick starting more than this late counts as late (the loop's own threshold, DESIGN.md §7)."""
+"""A tick starting more than this late counts as late (the loop's own threshold, README "Benchmarks")."""
 MAX_EVENTS = 500
 
 

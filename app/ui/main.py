@@ -5,7 +5,7 @@
     teleop gui --backend sim --autostart --speed 20 --protocol protocols/demo.yaml --participant P00
     teleop gui --resume sessions/P03_demo_20250101-101500.h5
 
-The control loop runs in its own process (`app.runtime.control.client.ProcessControl`, DESIGN.md §3);
+The control loop runs in its own process (`app.runtime.control.client.ProcessControl`, docs/architecture.md);
 the GUI records its stream into the same session file `teleop run` writes. `--autostart` runs every
 trial without clicks and exits 0 when all completed, 3 at the first trial that did not. Ctrl+C or
 SIGTERM aborts a running trial (its end is recorded), closes the file and exits 130.

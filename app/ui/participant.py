@@ -1,4 +1,4 @@
-"""The participant's feedback screen (DESIGN.md §1): where the wrist should be and where it is.
+"""The participant's feedback screen (the paper, Sec. III; docs/architecture.md): where the wrist should be and where it is.
 
 Its own top-level window, fullscreen on the participant's screen (a 40-inch display seen from a
 treadmill 2–3 m away): the desired wrist trajectory over the whole x axis — 0–100 % gait cycle,

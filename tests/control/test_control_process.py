@@ -12,6 +12,10 @@ import time
 import numpy as np
 import pytest
 
+from app.compiled import use_fresh_build
+
+use_fresh_build()  # this module is also the entry point of the spawned fake GUI (no conftest there)
+
 from app.protocol.spec import SineTrajectory, TrialSpec
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, EStop, StartTrial
@@ -251,7 +255,7 @@ def test_a_trial_the_loop_cannot_run_ends_interrupted_with_the_error(link_factor
 
 
 def test_the_gui_threads_leave_the_loops_core(monkeypatch):
-    from app.runtime.control import client as control_client
+    from app.runtime.control import realtime as control_client
 
     calls = []
     monkeypatch.setattr(control_client.os, "sched_getaffinity", lambda pid: {0, 1})

@@ -30,6 +30,7 @@ from app.core.benchtop import BENCHTOP_MODES
 from app.core.kinematics import ankle_to_digits, ankle_torque_from_digits, digits_to_ankle
 from app.core.params import DeviceParams, Fit, ParameterError
 from app.core.samples import RigCommand, SensorSample, Triple
+from app.core.vocabulary import WALKING_MODES
 from app.devices.backend import POSTURES, Backend
 from app.devices.sim.benchtop import BenchtopRigs
 from app.devices.sim.benchtop_params import BenchtopSimParams
@@ -41,7 +42,7 @@ from app.devices.sim.prosthesis import ProsthesisEmulator
 from app.devices.sim.sensors import NormalStream, RigSensors
 from app.devices.sim.wrist import WristExoskeleton
 
-MODES = ("position", "torque")
+MODES: tuple[str, ...] = tuple(str(m) for m in WALKING_MODES)
 _new_sample = SensorSample.__new__
 _FAST_SAMPLE = ([f.name for f in fields(SensorSample)] == ["t_s", "counter", "wrist_angle_deg", "digit_angle_deg",
                                                           "digit_torque_nm", "motor_angle_deg"]

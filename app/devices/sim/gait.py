@@ -103,8 +103,3 @@ class GaitSchedule:
             k_end += 1
         frac = (np.arange(k0, k_end) * dt_s - self.heel_strike_s) / self.stride_time_s
         return k_end, frac
-
-    @property
-    def stride_length_m(self) -> float:
-        """Current stride length on the treadmill, speed × stride time."""
-        return self._p.treadmill_speed_m_s * self.stride_time_s

@@ -1,7 +1,7 @@
 """Parameters of the simulated rig: prosthesis emulator, walker, postures, wrist + participant, sensors.
 
 Every field carries its unit in its name and says where its value comes from: "paper" (Welker et
-al.), "datasheet", "literature" (with the source), "brief" (the simulator's specification), or
+al.), "datasheet", "literature" (with the source), "assumed range" (a plausible range chosen when the simulator was specified, not yet identified on a bench), or
 "assumption" (our choice, with the physical reasoning). Values are chosen to be physically plausible,
 not tuned to make a controller look good. The one calibrated value is the participant's motor noise
 (`WristSimParams.motor_noise_sd_deg`), sized to the paper's measured 1.55° wrist RMS after training.
@@ -53,10 +53,10 @@ class ProsthesisSimParams:
     """Axial stiffness of one Bowden cable, drum to digit. Assumption: the axial stiffness of about 1 m
     of 3 mm 7×19 steel rope (metallic area ≈ 4 mm², rope modulus ≈ 100 GPa → EA ≈ 4e5 N) with a stiff
     conduit. At the digit pulley (r_d = 5 cm) that is k·r_d² = 1000 N·m/rad = 17.5 N·m/°, so each
-    toe's maximum of 70 N·m stretches the cable by 4.0° of digit angle (brief: 3–5°)."""
+    toe's maximum of 70 N·m stretches the cable by 4.0° of digit angle (assumed range: 3–5°)."""
     bowden_play_deg: float = 0.4
     """Full width of the friction/backlash band of a Bowden drive with a slack cable, in digit degrees
-    (brief: 0.3–0.6°; the cable's freedom across the conduit liner's clearance in its bends and the
+    (assumed range: 0.3–0.6°; the cable's freedom across the conduit liner's clearance in its bends and the
     seating of the cable ends and conduit ferrules, assumption). It closes under tension:
     `bowden_play_taut_nm`."""
     bowden_play_taut_nm: float = 5.0
@@ -103,21 +103,21 @@ class GaitSimParams:
     """The treadmill walker: stride timing and the ground loads on the digits during walking."""
 
     body_mass_kg: float = 80.0
-    """Participant's body mass (brief default; the paper does not report it)."""
+    """Participant's body mass (assumed; the paper does not report it)."""
     treadmill_speed_m_s: float = 0.9
     """Treadmill speed (paper Sec. V-A: self-selected 0.8–1.0 m/s). Used for the reported stride length."""
     stride_time_mean_s: float = 1.2
-    """Mean stride time (brief; DESIGN.md: 1.1–1.4 s at 0.8–1.0 m/s; 1.08 m strides at 0.9 m/s)."""
+    """Mean stride time (assumed; 1.1–1.4 s at 0.8–1.0 m/s; 1.08 m strides at 0.9 m/s)."""
     stride_time_cv: float = 0.02
     """Stride-to-stride white variability, SD/mean (literature: 1.5–3 % in healthy adults,
-    Hausdorff et al. 1995; brief: 2–3 %)."""
+    Hausdorff et al. 1995; assumed range: 2–3 %)."""
     stride_drift_sd: float = 0.015
     """SD of the slow drift of the stride time, as a fraction of the mean (assumption: stride times
     wander by a few percent over tens of strides, the long-range correlations of Hausdorff et al.)."""
     stride_drift_strides: float = 30.0
     """Correlation length of that drift in strides (AR(1) per stride; assumption: ~35 s)."""
     stance_fraction_mean: float = 0.63
-    """Stance share of the stride (paper / DESIGN.md: ~62–65 % at 0.8–1.0 m/s)."""
+    """Stance share of the stride (paper: ~62–65 % at 0.8–1.0 m/s)."""
     stance_fraction_sd: float = 0.007
     """Stride-to-stride SD of the stance fraction (assumption: ±0.7 percentage points)."""
     stance_fraction_min: float = 0.60
@@ -129,18 +129,18 @@ class GaitSimParams:
     onto 0 … this (data README: moment below 0.02 N·m/kg from 65 %; it crosses zero at 64.8 %)."""
     heel_load_peak_nm: float = 25.0
     """Peak loading-response torque on the heel digit. Assumption: ~0.6 body weight (470 N at 80 kg)
-    on the heel tip 6 cm behind the pivot gives 28 N·m; brief: ~20 N·m within 30 ms."""
+    on the heel tip 6 cm behind the pivot gives 28 N·m; assumed range: ~20 N·m within 30 ms."""
     heel_load_rise_pct: float = 3.0
     """Normative percent gait over which the heel load rises (raised cosine) to its peak: 36 ms at a
-    1.2 s stride, so 20 N·m is reached after ~25 ms (brief: ~20 N·m within ~30 ms)."""
+    1.2 s stride, so 20 N·m is reached after ~25 ms (assumed range: ~20 N·m within ~30 ms)."""
     heel_load_end_pct: float = 18.0
-    """Normative percent gait by which the heel load has faded to zero (brief: 15–20 %)."""
+    """Normative percent gait by which the heel load has faded to zero (assumed range: 15–20 %)."""
     heel_contact_end_pct_stance: float = 55.0
     """Heel rise, in percent of stance: the heel's contact window, in which pushing the heel digit into
     the ground still loads it (literature: heel rise at ~31–34 % gait, Perry & Burnfield)."""
     ground_stiffness_nm_per_deg: float = 3.0
     """K_g: extra digit load per degree the digit is pushed into the ground beyond its nominal angle
-    (brief: 2–5). Assumption: dominated by the residual limb in the socket and the knee, which yield
+    (assumed range: 2–5). Assumption: dominated by the residual limb in the socket and the knee, which yield
     when the digit pushes the shank back (a 5° error changes a toe's load by 15 N·m, a quarter of its
     walking peak); the sole pad and treadmill belt are far stiffer and are neglected."""
     ground_force_max_body_weights: float = 1.2
@@ -181,7 +181,7 @@ class PostureSimParams:
     gravity_m_s2: float = 9.81
     """Standard gravity."""
     standing_weight_share: float = 0.5
-    """Share of body weight on the prosthetic foot when standing (brief: half; amputees often load
+    """Share of body weight on the prosthetic foot when standing (assumed range: half; amputees often load
     the prosthetic side a little less)."""
     standing_cop_forward_m: float = 0.04
     """Centre of pressure ahead of the ankle pivot in quiet standing (literature: 4–6 cm, Winter 1995),
@@ -191,9 +191,9 @@ class PostureSimParams:
     standing_cop_sway_tau_s: float = 1.0
     """Correlation time of the sway, Ornstein–Uhlenbeck (assumption: sway power lies below ~1 Hz)."""
     seated_heel_load_nm: float = 1.0
-    """Heel digit load with the foot resting while seated (brief: ~2 N·m in total)."""
+    """Heel digit load with the foot resting while seated (assumed range: ~2 N·m in total)."""
     seated_toe_load_nm: float = 0.5
-    """Load on each toe digit while seated (brief: ~2 N·m in total)."""
+    """Load on each toe digit while seated (assumed range: ~2 N·m in total)."""
     seated_ground_stiffness_nm_per_deg: float = 0.3
     """Seated K_g: pushing a digit down only lifts the light shank about the knee (assumption)."""
     seated_load_max_nm: float = 5.0
@@ -229,15 +229,15 @@ class WristSimParams:
     capstan and cable-groove eccentricity; the paper measured 0.0305 N·m RMS static error)."""
     human_stiffness_nm_per_rad: float = 15.0
     """K_h: wrist flexion/extension stiffness with the co-contraction of a precise tracking task
-    (assumption within the brief's 10–20 N·m/rad; relaxed wrists are a few N·m/rad). A haptic
+    (assumption within an assumed 10–20 N·m/rad; relaxed wrists are a few N·m/rad). A haptic
     0.5 N·m is felt as 1.9° of deflection."""
     human_damping_nm_s_per_rad: float = 0.3
-    """B_h: wrist damping (assumption within the brief's 0.2–0.5 N·m·s/rad); ζ ≈ 0.6 with the inertia."""
+    """B_h: wrist damping (assumption within an assumed 0.2–0.5 N·m·s/rad); ζ ≈ 0.6 with the inertia."""
     human_torque_max_nm: float = 8.0
     """Largest wrist torque the participant applies (assumption: below the ~10 N·m maximal voluntary
     flexion torque of adult men)."""
     reaction_lag_s: float = 0.010
-    """Net lag of the intended wrist angle behind the displayed target (brief: 10–20 ms; the low end
+    """Net lag of the intended wrist angle behind the displayed target (assumed range: 10–20 ms; the low end
     for a trained participant, who anticipates the periodic target, so this is a residual lag and
     far below a visual reaction time). On the walking trajectories (normative ankle / α, α = 0.5)
     this lag alone costs ~1.4° of RMS error: the push-off moves the wrist at ~300 °/s."""
@@ -247,7 +247,7 @@ class WristSimParams:
     and no haptics the wrist RMS error vs target is ~1.6° (paper: 1.55° after training); noise-free
     and lag-free it is ~0.45° (friction, feed-forward smoothing, encoder). 0 = no motor noise."""
     motor_noise_tau_s: float = 0.3
-    """Correlation time of that noise (brief: 0.2–0.5 s; slow drifts of a visuomotor tracking loop)."""
+    """Correlation time of that noise (assumed range: 0.2–0.5 s; slow drifts of a visuomotor tracking loop)."""
     activation_tau_s: float = 0.02
     """Muscle activation time constant that smooths the participant's feed-forward torque
     (literature: 10–40 ms activation dynamics)."""
@@ -283,13 +283,13 @@ class SensorSimParams:
     motor_encoder_resolution_deg: float = 360.0 / 8192.0
     """Motor drum encoders (assumption: 2048-line incremental encoder on the Kollmorgen servo, ×4)."""
     strain_gauge_noise_sd_nm: float = 0.4
-    """White noise of each digit strain gauge (brief: 0.3–0.6 N·m; bridge amplifier noise)."""
+    """White noise of each digit strain gauge (assumed range: 0.3–0.6 N·m; bridge amplifier noise)."""
     strain_gauge_resolution_nm: float = 0.05
-    """Quantization of the strain-gauge reading (brief; ADC step)."""
+    """Quantization of the strain-gauge reading (assumed; ADC step)."""
     strain_gauge_gain_error_sd: float = 0.01
-    """SD of each gauge's calibration gain error, drawn once per seed (brief: ≤ 2 %)."""
+    """SD of each gauge's calibration gain error, drawn once per seed (assumed range: ≤ 2 %)."""
     strain_gauge_gain_error_max: float = 0.02
-    """Clip of that gain error (brief: ≤ 2 %)."""
+    """Clip of that gain error (assumed range: ≤ 2 %)."""
     strain_gauge_offset_sd_nm: float = 0.2
     """SD of each gauge's residual zero offset after taring, drawn once per seed (assumption)."""
 

@@ -1,4 +1,4 @@
-"""The contract between the GUI process and the control process (DESIGN.md §3 "Processes").
+"""The contract between the GUI process and the control process (docs/architecture.md, "Processes").
 
 The GUI sends plain-data commands; the control process owns the backend, the controller and the trial
 timeline, and sends back the record stream (`app.runtime.stream` records: TrialStart, IlcOn,

@@ -47,6 +47,7 @@ from app.core.params import DeviceParams
 from app.protocol.spec import TrialSpec
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
+from app.runtime.control.feeder import Feeder  # noqa: F401 - re-exported
 from app.runtime.control.process import (
     CMD_SENT,
     CTRL_BEAT,
@@ -57,9 +58,9 @@ from app.runtime.control.process import (
     REC_SENT,
     control_main,
 )
-from app.runtime.control.realtime import LATE_TICK_S
+from app.runtime.control.realtime import LATE_TICK_S, keep_off_cpu
 from app.runtime.control.ring import DEFAULT_SECONDS, TelemetryRing, capacity_for
-from app.runtime.stream import Record, RowWriter, Subscriber, TrialEnd, TrialStart, drop_row
+from app.runtime.stream import Record, TrialEnd, TrialStart
 
 _LATE = ROW_FIELDS.index("late_s")
 
@@ -81,47 +82,6 @@ def describe_exit(exitcode: int | None) -> str:
     if exitcode == EXIT_ERROR:
         return "it exited with an error (its traceback is on stderr)"
     return "it exited" if exitcode == 0 else f"it exited with code {exitcode}"
-
-
-class Feeder:
-    """Hands `poll()`'s output to a `Subscriber`, batch after batch: records to `record`, each row to
-    the writer the subscriber handed back for the trial (`rows_for`)."""
-
-    def __init__(self, sink: Subscriber) -> None:
-        self.sink = sink
-        self._row: RowWriter = drop_row
-
-    def __call__(self, items: list) -> None:
-        sink, row = self.sink, self._row
-        for item in items:
-            if isinstance(item, np.ndarray):
-                for r in item.tolist():
-                    row(tuple(r))
-            else:
-                sink.record(item)
-                if isinstance(item, TrialStart):
-                    row = self._row = sink.rows_for(item) or drop_row
-
-
-def keep_off_cpu(loop_affinity: str) -> str:
-    """Move every thread of this process off the loop's pinned core (`loop_affinity` = `cpu N`).
-
-    `sched_setaffinity` acts on one thread, so each task in /proc/self/task is moved (threads started
-    later inherit it from the thread that starts them). Returns what was done, for the record."""
-    if not loop_affinity.startswith("cpu ") or not hasattr(os, "sched_setaffinity"):
-        return f"not changed: the loop is not pinned ({loop_affinity or 'unknown'})"
-    loop_cpu = int(loop_affinity.split()[1])
-    others = os.sched_getaffinity(0) - {loop_cpu}
-    if not others:
-        return f"not changed: no CPU other than the loop's (cpu {loop_cpu}) is allowed"
-    try:
-        tids = [int(t) for t in os.listdir("/proc/self/task")]
-    except OSError:
-        tids = [0]
-    for tid in tids:
-        with contextlib.suppress(OSError):  # a thread that just ended
-            os.sched_setaffinity(tid, others)
-    return "cpus " + ",".join(str(c) for c in sorted(others))
 
 
 @contextlib.contextmanager

@@ -7,7 +7,7 @@ its records and rows queue up and `poll()` hands them over in stream order, rows
 session (like `run_session`), so a session run through this link records the same ticks as
 `teleop run` with the same seed.
 
-Not for a real rig: a 1 kHz loop sharing the GUI's interpreter misses deadlines (DESIGN.md §3). It is
+Not for a real rig: a 1 kHz loop sharing the GUI's interpreter misses deadlines (docs/architecture.md). It is
 for tests, screenshots and machines where the control process cannot be spawned. `kill()` simulates
 the control process dying mid-trial (nothing more arrives, `alive()` turns False).
 """

@@ -1,4 +1,4 @@
-"""The control process: the 1 kHz loop in its own spawned interpreter (DESIGN.md §3 "Processes").
+"""The control process: the 1 kHz loop in its own spawned interpreter (docs/architecture.md, "Processes").
 
 Started by `control_client.ProcessControl` with the `spawn` start method; `control_main` is its entry
 point. It owns the backend and runs `app.runtime.trial.run_trial` — the same trial code as headless
@@ -8,7 +8,7 @@ time is not a real-time loop, and a SCHED_FIFO process that never sleeps would t
 from everything else (and trip the kernel's RT throttling). Faster runs sleep without spinning.
 With SCHED_FIFO on a pinned core, a `realtime.CoreKeeper` (a SCHED_IDLE busy process on that core)
 runs during each trial so the vCPU never halts between ticks, and the GUI moves its threads off the
-core (`control_client.keep_off_cpu`); README "Benchmarks" has the measurements behind both.
+core (`realtime.keep_off_cpu`); README "Benchmarks" has the measurements behind both.
 
 Channels (all created by the client):
 - commands in: a pipe of `StartTrial | Abort | EStop | Quit`; the client bumps `LINK[CMD_SENT]` after

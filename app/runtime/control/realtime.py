@@ -1,6 +1,6 @@
 """The real-time clock of the GUI's control process, and asking the OS for real-time priority.
 
-`RealTimeClock` paces the trial loop with absolute deadlines (DESIGN.md §3 "Processes"): tick k is due
+`RealTimeClock` paces the trial loop with absolute deadlines (docs/architecture.md, "Processes"): tick k is due
 at `wall0 + t_k / speed` on `time.perf_counter()` (CLOCK_MONOTONIC), so an early or late tick never
 shifts the ones after it. It sleeps until `spin_s` (0.3 ms) before the deadline, then spins — a
 plain `time.sleep` wakes 50–100 µs late on Linux, the spin absorbs that. A loop that falls behind
@@ -245,11 +245,22 @@ class CoreKeeper:
             self._proc.send_signal(sig)
 
 
-def describe_priority() -> str:
-    """The scheduler this process runs under now (`SCHED_FIFO`, `SCHED_OTHER`, …)."""
-    if not hasattr(os, "sched_getscheduler"):
-        return "unknown"
-    policy = os.sched_getscheduler(0)
-    names = {getattr(os, n): n for n in ("SCHED_OTHER", "SCHED_FIFO", "SCHED_RR", "SCHED_BATCH", "SCHED_IDLE")
-             if hasattr(os, n)}
-    return names.get(policy, str(policy))
+def keep_off_cpu(loop_affinity: str) -> str:
+    """Move every thread of this process off the loop's pinned core (`loop_affinity` = `cpu N`).
+
+    `sched_setaffinity` acts on one thread, so each task in /proc/self/task is moved (threads started
+    later inherit it from the thread that starts them). Returns what was done, for the record."""
+    if not loop_affinity.startswith("cpu ") or not hasattr(os, "sched_setaffinity"):
+        return f"not changed: the loop is not pinned ({loop_affinity or 'unknown'})"
+    loop_cpu = int(loop_affinity.split()[1])
+    others = os.sched_getaffinity(0) - {loop_cpu}
+    if not others:
+        return f"not changed: no CPU other than the loop's (cpu {loop_cpu}) is allowed"
+    try:
+        tids = [int(t) for t in os.listdir("/proc/self/task")]
+    except OSError:
+        tids = [0]
+    for tid in tids:
+        with contextlib.suppress(OSError):  # a thread that just ended
+            os.sched_setaffinity(tid, others)
+    return "cpus " + ",".join(str(c) for c in sorted(others))
