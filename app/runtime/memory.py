@@ -1,10 +1,12 @@
-"""An in-memory subscriber: keeps every row and record of a run (tests, benchmarks, quick looks)."""
+"""An in-memory subscriber: keeps every row and record of a run (tests, benchmarks, quick looks).
+
+It needs no module constants: each trial's row layout comes with its `TrialStart` (`columns`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from app.recording.schema import BOOL_COLUMNS, COLUMNS
+from app.recording.schema import ColumnDescriptor
 from app.runtime.stream import Record, RowWriter, TrialEnd, TrialStart
 
 
@@ -12,6 +14,7 @@ class MemorySink:
     def __init__(self) -> None:
         self.records: list[Record] = []
         self.trials: list[list[tuple]] = []
+        self.layouts: list[tuple[ColumnDescriptor, ...]] = []
         self._rows: list[tuple] | None = None
 
     def record(self, rec: Record) -> None:
@@ -19,6 +22,7 @@ class MemorySink:
         if isinstance(rec, TrialStart):
             self._rows = []
             self.trials.append(self._rows)
+            self.layouts.append(rec.columns)
         elif isinstance(rec, TrialEnd):
             self._rows = None
 
@@ -29,12 +33,10 @@ class MemorySink:
 
     def columns(self, trial: int = -1) -> dict[str, np.ndarray]:
         """The trial's rows as named columns; digit triples as (N, 3) arrays."""
-        arr = np.asarray(self.trials[trial], dtype=float).reshape(-1, sum(c.width for c in COLUMNS))
+        layout = self.layouts[trial]
+        arr = np.asarray(self.trials[trial], dtype=float).reshape(-1, sum(c.width for c in layout))
         cols: dict[str, np.ndarray] = {}
-        offset = 0
-        for c in COLUMNS:
-            cols[c.name] = arr[:, offset] if c.width == 1 else arr[:, offset:offset + c.width]
-            offset += c.width
-        for name in BOOL_COLUMNS:
-            cols[name] = cols[name].astype(bool)
+        for c in layout:
+            block = arr[:, c.offset] if c.width == 1 else arr[:, c.offset:c.offset + c.width]
+            cols[c.name] = block.astype(bool) if c.kind == "bool" else block
         return cols

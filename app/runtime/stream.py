@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from app.protocol.spec import TrialSpec
-from app.recording.schema import ColumnDescriptor
+from app.recording.schema import ColumnDescriptor, descriptor
 
 RowWriter = Callable[[tuple], None]
 """Takes one telemetry row."""
@@ -45,6 +45,11 @@ class TrialStart:
     columns: tuple[ColumnDescriptor, ...] = ()
     """The trial's row layout: every column's name, width, kind, units and offset in a row
     (`app.recording.schema.descriptor`)."""
+
+
+def trial_start(index: int, spec: TrialSpec, t_s: float = 0.0) -> TrialStart:
+    """The `TrialStart` of `spec`, with its row layout."""
+    return TrialStart(index, spec, t_s, descriptor(spec.x_axis, spec.mode))
 
 
 @dataclass(frozen=True)

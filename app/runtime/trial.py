@@ -20,10 +20,19 @@ from app.core.vocabulary import TrialStatus, XAxis
 from app.devices.backend import Backend
 from app.devices.errors import RigFault
 from app.protocol.spec import TrialSpec
-from app.recording.schema import ROW_FIELDS, descriptor
+from app.recording.schema import ROW_FIELDS
 from app.runtime.gc_pause import collector_paused
 from app.runtime.row import build_row
-from app.runtime.stream import HeelStrike, IlcOn, Progress, Safety, Subscriber, TrialEnd, TrialStart, drop_row
+from app.runtime.stream import (
+    HeelStrike,
+    IlcOn,
+    Progress,
+    Safety,
+    Subscriber,
+    TrialEnd,
+    drop_row,
+    trial_start,
+)
 
 __all__ = ["ROW_FIELDS", "StopRequest", "TrialResult", "run_trial"]
 
@@ -96,7 +105,7 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
     set_rig_reference, rig_measured = backend.set_benchtop_reference, backend.benchtop_measured
     nan = float("nan")
 
-    start = TrialStart(index, spec, columns=descriptor(spec.x_axis, spec.mode))
+    start = trial_start(index, spec)
     record(start)
     row = sink.rows_for(start) or drop_row
     clock.start()

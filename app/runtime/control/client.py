@@ -44,6 +44,7 @@ from collections import deque
 import numpy as np
 
 from app.core.params import DeviceParams
+from app.core.vocabulary import TrialStatus
 from app.protocol.spec import TrialSpec
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
@@ -60,7 +61,7 @@ from app.runtime.control.process import (
 )
 from app.runtime.control.realtime import LATE_TICK_S, keep_off_cpu
 from app.runtime.control.ring import DEFAULT_SECONDS, TelemetryRing, capacity_for
-from app.runtime.stream import Record, TrialEnd, TrialStart
+from app.runtime.stream import Record, TrialEnd, TrialStart, trial_start
 
 _LATE = ROW_FIELDS.index("late_s")
 
@@ -369,12 +370,12 @@ class ProcessControl(ControlLink):
         reason = f"control process died: {self.death}"
         if self._open is None:
             index = self._pending
-            start = TrialStart(index, self._specs[index])
+            start = trial_start(index, self._specs[index])
             self._track(start)
             out.append(start)
         rec = self._open
         dt = rec.spec.device.dt_s if rec.spec is not None else 0.001
-        end = TrialEnd(rec.index, rec.spec, "interrupted", reason, self._open_rows * dt, self._open_late,
+        end = TrialEnd(rec.index, rec.spec, TrialStatus.INTERRUPTED, reason, self._open_rows * dt, self._open_late,
                        self._open_rows)
         self._track(end)
         out.append(end)

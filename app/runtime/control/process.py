@@ -49,6 +49,7 @@ from collections import deque
 
 import app.compiled
 from app.core.params import DeviceParams
+from app.core.vocabulary import TrialStatus
 from app.runtime.clock import VirtualClock
 from app.runtime.control.api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
 from app.runtime.control.realtime import (
@@ -59,7 +60,7 @@ from app.runtime.control.realtime import (
     apply_realtime_priority,
 )
 from app.runtime.control.ring import TelemetryRing
-from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart
+from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart, trial_start
 from app.runtime.trial import StopRequest, run_trial
 
 # slots of the shared float64 link block (multiprocessing RawArray)
@@ -276,10 +277,10 @@ class ControlProcess:
             detail = f"control process error: {type(exc).__name__}: {exc}"
             ticks = getattr(self.rt, "ticks", 0) if self.sink.trial_started else 0
             if not self.sink.trial_started:
-                self.sink.record(TrialStart(cmd.index, cmd.spec))
+                self.sink.record(trial_start(cmd.index, cmd.spec))
             self.sink.record(Safety(cmd.index, ticks * dt, "control_error", detail))
             late = getattr(self.rt, "late_ticks", 0) if ticks else 0
-            self.sink.record(TrialEnd(cmd.index, cmd.spec, "interrupted", detail, ticks * dt, late, ticks))
+            self.sink.record(TrialEnd(cmd.index, cmd.spec, TrialStatus.INTERRUPTED, detail, ticks * dt, late, ticks))
             self.exit_code = EXIT_ERROR
             self.quit = True
         finally:
