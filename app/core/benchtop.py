@@ -1,6 +1,7 @@
 """Benchtop test modes (paper Sec. IV, Fig. 5): a reference signal replaces the wrist as the input.
 
-Each benchtop test is a controller mode. The trial loop calls `Controller.set_reference(value)` every
+Each benchtop test is a controller mode (`vocabulary.Mode`), with its control law in
+app/core/laws/benchtop.py. The trial loop calls `Controller.set_reference(value)` every
 tick before `step`; what the value means depends on the test (units in `REFERENCE_UNITS`):
 
 | mode | rig (simulated: app/devices/sim/benchtop.py) | reference | control law |
@@ -21,18 +22,20 @@ every command exactly as in the walking modes.
 
 from __future__ import annotations
 
-ANKLE_POSITION_RESPONSE = "ankle_position_response"
-ANKLE_TORQUE_RESPONSE = "ankle_torque_response"
-ANKLE_TORQUE_ACCURACY = "ankle_torque_accuracy"
-WRIST_TORQUE_RESPONSE = "wrist_torque_response"
-WRIST_STATIC_TORQUE = "wrist_static_torque"
+from app.core import vocabulary
+from app.core.vocabulary import Mode
 
-BENCHTOP_MODES: tuple[str, ...] = (ANKLE_TORQUE_RESPONSE, ANKLE_POSITION_RESPONSE, WRIST_TORQUE_RESPONSE,
-                                   WRIST_STATIC_TORQUE, ANKLE_TORQUE_ACCURACY)
+ANKLE_POSITION_RESPONSE = Mode.ANKLE_POSITION_RESPONSE
+ANKLE_TORQUE_RESPONSE = Mode.ANKLE_TORQUE_RESPONSE
+ANKLE_TORQUE_ACCURACY = Mode.ANKLE_TORQUE_ACCURACY
+WRIST_TORQUE_RESPONSE = Mode.WRIST_TORQUE_RESPONSE
+WRIST_STATIC_TORQUE = Mode.WRIST_STATIC_TORQUE
+
+BENCHTOP_MODES: tuple[Mode, ...] = vocabulary.BENCHTOP_MODES
 """Every benchtop test, in the order of the paper's Sec. IV."""
-SWEEP_MODES: tuple[str, ...] = (ANKLE_TORQUE_RESPONSE, ANKLE_POSITION_RESPONSE, WRIST_TORQUE_RESPONSE)
+SWEEP_MODES: tuple[Mode, ...] = (ANKLE_TORQUE_RESPONSE, ANKLE_POSITION_RESPONSE, WRIST_TORQUE_RESPONSE)
 """Frequency-response tests: a stepped-sine sweep (`sweep:` trajectory)."""
-STEPS_MODES: tuple[str, ...] = (WRIST_STATIC_TORQUE, ANKLE_TORQUE_ACCURACY)
+STEPS_MODES: tuple[Mode, ...] = (WRIST_STATIC_TORQUE, ANKLE_TORQUE_ACCURACY)
 """Static accuracy tests: known loads in steps (`steps:` trajectory)."""
 
 REFERENCE_UNITS: dict[str, str] = {
@@ -57,16 +60,6 @@ WRIST_DIRECTIONS: tuple[str, ...] = ("extension", "flexion")
 (extension: the device upright, the mass pulls the wrist base into flexion; flexion: upside down)."""
 DIRECTION_SIGN: dict[str, float] = {"extension": 1.0, "flexion": -1.0, "loading": 1.0}
 """Sign of the reference for each direction (`loading`: the only direction of the ankle digits)."""
-
-
-def is_benchtop_mode(mode: str) -> bool:
-    return mode in BENCHTOP_MODES
-
-
-def ankle_reference_deg(mode: str, reference: float) -> float:
-    """Desired ankle angle of the position chain in a benchtop mode: the reference in the position
-    test, the neutral pose (0°) when the prosthesis only holds still."""
-    return reference if mode == ANKLE_POSITION_RESPONSE else 0.0
 
 
 def wrist_open_loop_nm(reference_nm: float) -> float:

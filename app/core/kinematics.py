@@ -1,6 +1,11 @@
-"""Kinematics of the teleoperation chain (paper Sec. III-A, Fig. 4; DESIGN.md §2).
+"""Kinematics of the teleoperation chain (paper Sec. III-A, Fig. 4).
 
 wrist → ankle:  θ_ankle = α · θ_wrist, clamped to the ankle range.
+
+The controller's hot path (app/core/laws/) calls these very functions: `wrist_to_ankle_deg`,
+`clamp_ankle_deg`, `ankle_to_digits_closed_deg`, `sole_angle_deg`, `ankle_torque_from_digits` and
+`digit_torques_from_ankle`; their tests are the tests of what runs. Each keeps the operation order of
+the hot path, so a run is the same to the last bit whichever way a value is reached.
 
 ankle → digits: an explicit planar (sagittal) geometry. In the shank frame, x points forward and y up,
 with the origin O at the common digit pivot (the emulator's ankle axis). Each digit is a rigid link
@@ -40,14 +45,19 @@ _RAD = math.pi / 180.0
 _DEG = 180.0 / math.pi
 
 
-def wrist_to_ankle_deg(wrist_deg: float, alpha: float, ankle_range_deg: float) -> float:
-    """θ_ankle_des = α·θ_wrist, clamped to ±ankle_range_deg (wrist extension → dorsiflexion)."""
-    a = alpha * wrist_deg
-    if a > ankle_range_deg:
+def clamp_ankle_deg(ankle_deg: float, ankle_range_deg: float) -> float:
+    """A desired ankle angle held within ±ankle_range_deg (NaN stays NaN)."""
+    if ankle_deg > ankle_range_deg:
         return ankle_range_deg
-    if a < -ankle_range_deg:
+    if ankle_deg < -ankle_range_deg:
         return -ankle_range_deg
-    return a
+    return ankle_deg
+
+
+def wrist_to_ankle_deg(wrist_deg: float, alpha: float, ankle_range_deg: float) -> float:
+    """θ_ankle_des = α·θ_wrist, clamped to ±ankle_range_deg (wrist extension → dorsiflexion; the
+    position control's input, paper Sec. III-A)."""
+    return clamp_ankle_deg(alpha * wrist_deg, ankle_range_deg)
 
 
 def ankle_to_digits_deg(ankle_deg: float, height_m: float, toe_offset_deg: float,
@@ -86,9 +96,19 @@ def neutral_digit_angles_deg(height_m: float, heel_length_m: float, toe_length_m
     Because every digit pivots at O and the sole line keeps its distance h from O, the inverse map is
     exactly affine: ψ_h = β_h + θ and ψ_t = β_t − θ (each tip stays at the same angle to the line's
     perpendicular while the line turns by θ). `ankle_to_digits_deg` builds it geometrically; the
-    controller uses this closed form on the hot path, and a test holds the two equal.
+    controller uses the closed form `ankle_to_digits_closed_deg` on the hot path, and a test holds the
+    two equal.
     """
     return math.degrees(math.asin(height_m / heel_length_m)), math.degrees(math.asin(height_m / toe_length_m))
+
+
+def ankle_to_digits_closed_deg(ankle_deg: float, heel_neutral_deg: float, toe_neutral_deg: float,
+                               toe_offset_deg: float) -> Triple:
+    """The inverse map in closed form, given the neutral angles (β_h, β_t) of `neutral_digit_angles_deg`:
+    (heel, lateral toe, medial toe) = (β_h + θ, β_t − θ + offset/2, β_t − θ − offset/2)."""
+    toe_deg = toe_neutral_deg - ankle_deg
+    half_offset_deg = 0.5 * toe_offset_deg
+    return (heel_neutral_deg + ankle_deg, toe_deg + half_offset_deg, toe_deg - half_offset_deg)
 
 
 def sole_angle_deg(digits_deg: Triple, heel_length_m: float, toe_length_m: float) -> float:
