@@ -1,4 +1,4 @@
-"""Gait events from the prosthesis' strain gauges (DESIGN.md §2).
+"""Gait events from the prosthesis' strain gauges (percent gait for Eq. 1's learning, stance for Eq. 3).
 
 Heel strike: the heel digit's torque rises above `heel_on_nm` while the detector is armed, at least
 `min_stride_s` after the previous heel strike. The detector re-arms once the heel torque falls below

@@ -35,7 +35,7 @@ def _check_finite(obj: object) -> None:
 
 @dataclass(frozen=True)
 class DeviceParams:
-    """Constants of the two devices (DESIGN.md §2, paper Sec. II)."""
+    """Constants of the two devices (paper Sec. II)."""
 
     # --- wrist exoskeleton ---
     wrist_torque_max_nm: float = 1.0
@@ -128,7 +128,7 @@ class Fit:
 
 @dataclass(frozen=True)
 class Gains:
-    """Controller gains (paper Table I) and the safety settings of DESIGN.md §2."""
+    """Controller gains (paper Table I) and the safety settings (app/core/safety.py)."""
 
     # position control with torque feedback (Sec. III-A)
     alpha: float = 0.5
@@ -152,7 +152,7 @@ class Gains:
     """k_s: baseline ankle spring (Eq. 3); 6 N·m/° gives ~90 N·m at 15° of dorsiflexion."""
     k_a_nm_per_deg: float = -1.5
     """k_a: ankle torque added per wrist degree (Eq. 3). Negative so that wrist flexion (negative angle)
-    adds plantarflexion torque (positive), as DESIGN.md §2 asks."""
+    adds plantarflexion torque (positive), as wrist flexion is plantarflexion in position control (Sec. III)."""
     k_p_deg_s_per_nm: float = 50.0
     """k_p: motor drum velocity per N·m of digit torque error (Eq. 4). With a Bowden cable (17.5 N·m/°
     at the digit) in series with the foot–ground compliance (~3 N·m/°), 50 °/s per N·m closes the torque
@@ -206,7 +206,7 @@ class Gains:
 
 @dataclass(frozen=True)
 class GaitParams:
-    """Gait-event detection from the heel strain gauge (DESIGN.md §2)."""
+    """Gait-event detection from the heel strain gauge (app/core/gait.py)."""
 
     heel_on_nm: float = 4.0
     """Heel digit torque above which a heel strike is declared (hysteresis upper threshold): ten times

@@ -1,4 +1,4 @@
-"""The safety layer (DESIGN.md §2 "Safety, always"): limits every command, watches every sensor.
+"""The safety layer: limits every command, watches every sensor (README, "The control laws").
 
 - wrist torque saturates at ±`Gains.wrist_torque_limit_nm` (≤ the device's 1 N·m) and is rate limited;
 - motor drum commands are rate limited to the drum velocity limit and clamped to the drum range that
@@ -63,13 +63,14 @@ class SafetyLayer:
     # ---------------------------------------------------------------- watchdog
     def check_sensors(self, s: SensorSample) -> tuple[str, str] | None:
         """(kind, detail) of the first problem with this sample, or None when it is usable."""
-        da, dq, ma = s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg
-        w = s.wrist_angle_deg
+        digit_deg, tau_digit_nm, drum_deg = s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg
+        wrist_deg = s.wrist_angle_deg
         # NaN and ±inf propagate through a sum (inf − inf is NaN): one test for the usual case
-        if not isfinite(w + da[0] + da[1] + da[2] + dq[0] + dq[1] + dq[2] + ma[0] + ma[1] + ma[2] + s.t_s) and not (
-                isfinite(w) and isfinite(da[0]) and isfinite(da[1]) and isfinite(da[2])
-                and isfinite(dq[0]) and isfinite(dq[1]) and isfinite(dq[2])
-                and isfinite(ma[0]) and isfinite(ma[1]) and isfinite(ma[2]) and isfinite(s.t_s)):
+        if not isfinite(wrist_deg + digit_deg[0] + digit_deg[1] + digit_deg[2] + tau_digit_nm[0] + tau_digit_nm[1]
+                        + tau_digit_nm[2] + drum_deg[0] + drum_deg[1] + drum_deg[2] + s.t_s) and not (
+                isfinite(wrist_deg) and isfinite(digit_deg[0]) and isfinite(digit_deg[1]) and isfinite(digit_deg[2])
+                and isfinite(tau_digit_nm[0]) and isfinite(tau_digit_nm[1]) and isfinite(tau_digit_nm[2])
+                and isfinite(drum_deg[0]) and isfinite(drum_deg[1]) and isfinite(drum_deg[2]) and isfinite(s.t_s)):
             return ("watchdog_nan", "a sensor reads NaN or infinity")
         if self._last_counter is not None and s.counter == self._last_counter:
             self._stale += 1
@@ -78,23 +79,27 @@ class SafetyLayer:
         else:
             self._stale = 0
         self._last_counter = s.counter
-        lo, hi, tlo, thi = self.digit_lo_deg, self.digit_hi_deg, self.torque_lo_nm, self.torque_hi_nm
-        mlo, mhi = self._motor_lo_deg, self._motor_hi_deg
-        if (-self.wrist_range_deg <= w <= self.wrist_range_deg
-                and lo <= da[0] <= hi and lo <= da[1] <= hi and lo <= da[2] <= hi
-                and tlo <= dq[0] <= thi and tlo <= dq[1] <= thi and tlo <= dq[2] <= thi
-                and mlo[0] <= ma[0] <= mhi[0] and mlo[1] <= ma[1] <= mhi[1] and mlo[2] <= ma[2] <= mhi[2]):
+        lo_deg, hi_deg, lo_nm, hi_nm = self.digit_lo_deg, self.digit_hi_deg, self.torque_lo_nm, self.torque_hi_nm
+        drum_lo_deg, drum_hi_deg = self._motor_lo_deg, self._motor_hi_deg
+        wrist_range_deg = self.wrist_range_deg
+        if (-wrist_range_deg <= wrist_deg <= wrist_range_deg
+                and lo_deg <= digit_deg[0] <= hi_deg and lo_deg <= digit_deg[1] <= hi_deg
+                and lo_deg <= digit_deg[2] <= hi_deg
+                and lo_nm <= tau_digit_nm[0] <= hi_nm and lo_nm <= tau_digit_nm[1] <= hi_nm
+                and lo_nm <= tau_digit_nm[2] <= hi_nm
+                and drum_lo_deg[0] <= drum_deg[0] <= drum_hi_deg[0] and drum_lo_deg[1] <= drum_deg[1] <= drum_hi_deg[1]
+                and drum_lo_deg[2] <= drum_deg[2] <= drum_hi_deg[2]):
             return None
-        if not -self.wrist_range_deg <= w <= self.wrist_range_deg:
-            return ("watchdog_range", f"wrist angle {w:.1f}° beyond ±{self.wrist_range_deg:.0f}°")
+        if not -wrist_range_deg <= wrist_deg <= wrist_range_deg:
+            return ("watchdog_range", f"wrist angle {wrist_deg:.1f}° beyond ±{wrist_range_deg:.0f}°")
         for i in range(3):
-            if not lo <= da[i] <= hi:
-                return ("watchdog_range", f"digit {i} angle {da[i]:.1f}° outside {lo:.0f}…{hi:.0f}°")
-            if not self.torque_lo_nm <= dq[i] <= self.torque_hi_nm:
-                return ("watchdog_range", f"digit {i} torque {dq[i]:.1f} N·m outside "
-                                          f"{self.torque_lo_nm:.0f}…{self.torque_hi_nm:.0f} N·m")
-            if not mlo[i] <= ma[i] <= mhi[i]:
-                return ("watchdog_range", f"motor {i} angle {ma[i]:.1f}° outside its drum range")
+            if not lo_deg <= digit_deg[i] <= hi_deg:
+                return ("watchdog_range", f"digit {i} angle {digit_deg[i]:.1f}° outside {lo_deg:.0f}…{hi_deg:.0f}°")
+            if not lo_nm <= tau_digit_nm[i] <= hi_nm:
+                return ("watchdog_range", f"digit {i} torque {tau_digit_nm[i]:.1f} N·m outside "
+                                          f"{lo_nm:.0f}…{hi_nm:.0f} N·m")
+            if not drum_lo_deg[i] <= drum_deg[i] <= drum_hi_deg[i]:
+                return ("watchdog_range", f"motor {i} angle {drum_deg[i]:.1f}° outside its drum range")
         return None
 
     def check_lateness(self, late_s: float) -> tuple[str, str] | None:
@@ -105,56 +110,61 @@ class SafetyLayer:
 
     # ---------------------------------------------------------------- limits
     def limit_wrist(self, t_s: float, torque_nm: float, previous_nm: float) -> float:
-        lim = self.wrist_limit_nm
+        """The wrist torque command within ±`wrist_limit_nm` and its rate limit (a NaN becomes 0)."""
+        limit_nm = self.wrist_limit_nm
         if not isfinite(torque_nm):
             torque_nm = 0.0
-        sat = torque_nm > lim or torque_nm < -lim
+        sat = torque_nm > limit_nm or torque_nm < -limit_nm
         if sat or self._active:
-            self._edge(t_s, "wrist_sat", sat, "saturation", "wrist torque %+.2f N·m held at ±%.2f", torque_nm, lim)
-        if torque_nm > lim:
-            torque_nm = lim
-        elif torque_nm < -lim:
-            torque_nm = -lim
-        step = self.wrist_step_nm
-        if torque_nm > previous_nm + step:
-            return previous_nm + step
-        if torque_nm < previous_nm - step:
-            return previous_nm - step
+            self._edge(t_s, "wrist_sat", sat, "saturation", "wrist torque %+.2f N·m held at ±%.2f", torque_nm,
+                       limit_nm)
+        if torque_nm > limit_nm:
+            torque_nm = limit_nm
+        elif torque_nm < -limit_nm:
+            torque_nm = -limit_nm
+        step_nm = self.wrist_step_nm
+        if torque_nm > previous_nm + step_nm:
+            return previous_nm + step_nm
+        if torque_nm < previous_nm - step_nm:
+            return previous_nm - step_nm
         return torque_nm
 
     def limit_motors(self, t_s: float, cmd_deg: Triple, previous_deg: Triple) -> Triple:
-        step = self.motor_step_deg
-        lo3, hi3 = self.motor_min_deg, self.motor_max_deg
-        c0, c1, c2 = cmd_deg
-        p0, p1, p2 = previous_deg
+        """The drum commands within the drum range and the velocity limit (a NaN holds the previous)."""
+        step_deg = self.motor_step_deg
+        lo_deg, hi_deg = self.motor_min_deg, self.motor_max_deg
+        cmd0_deg, cmd1_deg, cmd2_deg = cmd_deg
+        prev0_deg, prev1_deg, prev2_deg = previous_deg
         # fast path: everything finite, within range and rate, and no limit active
-        if (not self._active and lo3[0] <= c0 <= hi3[0] and lo3[1] <= c1 <= hi3[1] and lo3[2] <= c2 <= hi3[2]
-                and -step <= c0 - p0 <= step and -step <= c1 - p1 <= step and -step <= c2 - p2 <= step):
+        if (not self._active and lo_deg[0] <= cmd0_deg <= hi_deg[0] and lo_deg[1] <= cmd1_deg <= hi_deg[1]
+                and lo_deg[2] <= cmd2_deg <= hi_deg[2] and -step_deg <= cmd0_deg - prev0_deg <= step_deg
+                and -step_deg <= cmd1_deg - prev1_deg <= step_deg and -step_deg <= cmd2_deg - prev2_deg <= step_deg):
             return cmd_deg
-        out = [0.0, 0.0, 0.0]
+        out_deg = [0.0, 0.0, 0.0]
         for i in range(3):
-            c = cmd_deg[i]
-            p = previous_deg[i]
-            if not isfinite(c):
-                c = p
-            lo, hi = lo3[i], hi3[i]
-            clamped = c < lo or c > hi
+            c_deg = cmd_deg[i]
+            p_deg = previous_deg[i]
+            if not isfinite(c_deg):
+                c_deg = p_deg
+            clamped = c_deg < lo_deg[i] or c_deg > hi_deg[i]
             if clamped:
-                c = lo if c < lo else hi
+                c_deg = lo_deg[i] if c_deg < lo_deg[i] else hi_deg[i]
             self._edge(t_s, _SAT_KEYS[i], clamped, "saturation", "motor %d command held at its drum range", i)
-            fast = c > p + step or c < p - step
+            fast = c_deg > p_deg + step_deg or c_deg < p_deg - step_deg
             self._edge(t_s, _RATE_KEYS[i], fast, "rate_limit", "motor %d command rate limited", i)
-            if c > p + step:
-                c = p + step
-            elif c < p - step:
-                c = p - step
-            out[i] = c
-        return (out[0], out[1], out[2])
+            if c_deg > p_deg + step_deg:
+                c_deg = p_deg + step_deg
+            elif c_deg < p_deg - step_deg:
+                c_deg = p_deg - step_deg
+            out_deg[i] = c_deg
+        return (out_deg[0], out_deg[1], out_deg[2])
 
-    def note_clamp(self, t_s: float, key: str, on: bool, detail: str) -> None:
-        """Report (edge-triggered) a clamp of a desired value made upstream (ankle angle, digit torque)."""
-        if on or self._active:
-            self._edge(t_s, key, on, "saturation", detail)
+    def note_clamp(self, t_s: float, key: str, clamped: bool, detail: str) -> None:
+        """A control law clamped a desired value (ankle angle, ankle or digit torque): report it once when
+        the clamp starts (edge-triggered under `key`). Call it every tick, clamped or not: it decides
+        itself whether there is anything to do (nearly never, so it costs a test)."""
+        if clamped or self._active:
+            self._edge(t_s, key, clamped, "saturation", detail)
 
     def drain(self) -> list[SafetyEvent]:
         ev, self.events = self.events, []

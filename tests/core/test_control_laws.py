@@ -1,4 +1,4 @@
-"""Equations 1-5 with hand-computed numbers and the sign conventions of DESIGN.md §2."""
+"""Equations 1-5 with hand-computed numbers and the sign conventions of the paper (Sec. III)."""
 
 import pytest
 

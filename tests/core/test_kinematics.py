@@ -1,4 +1,4 @@
-"""Kinematics: hand-computed values, sign conventions (DESIGN.md §2) and round trips to 1e-9."""
+"""Kinematics: hand-computed values, sign conventions and round trips to 1e-9."""
 
 import math
 import random
@@ -84,3 +84,25 @@ def test_sole_angle_matches_forward_map():
     for _ in range(200):
         d = (rng.uniform(20, 80), rng.uniform(5, 50), rng.uniform(5, 50))
         assert sole_angle_deg(d, 0.10, 0.18) == pytest.approx(digits_to_ankle_deg(d, 0.10, 0.18)[0], abs=1e-12)
+
+
+def test_clamp_ankle_holds_the_range_and_passes_nan():
+    from app.core.kinematics import clamp_ankle_deg
+
+    assert clamp_ankle_deg(5.0, 19.0) == 5.0
+    assert clamp_ankle_deg(25.0, 19.0) == 19.0
+    assert clamp_ankle_deg(-25.0, 19.0) == -19.0
+    assert math.isnan(clamp_ankle_deg(math.nan, 19.0))
+
+
+def test_closed_form_map_is_the_geometric_one_and_keeps_the_hot_paths_operation_order():
+    from app.core.kinematics import ankle_to_digits_closed_deg, neutral_digit_angles_deg
+
+    rng = random.Random(3)
+    for _ in range(200):
+        h, off, ankle = rng.uniform(0.03, 0.09), rng.uniform(-10, 10), rng.uniform(-19, 19)
+        bh, bt = neutral_digit_angles_deg(h, 0.10, 0.18)
+        closed = ankle_to_digits_closed_deg(ankle, bh, bt, off)
+        assert closed == pytest.approx(ankle_to_digits_deg(ankle, h, off, 0.10, 0.18), abs=1e-9)
+        toe, half = bt - ankle, 0.5 * off
+        assert closed == (bh + ankle, toe + half, toe - half)  # bit for bit: recorded runs depend on it
