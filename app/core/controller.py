@@ -50,6 +50,12 @@ LAWS: dict[Mode, type[ControlLaw]] = {
 """The control law of each mode."""
 
 
+def _checked_mode(mode: str) -> Mode:
+    if mode not in ALL_MODES:
+        raise ValueError(f"mode must be one of {', '.join(ALL_MODES)}; got {mode!r}")
+    return Mode(mode)
+
+
 def _blend(hold_deg: Triple, target_deg: Triple, ramp: float) -> Triple:
     """The soft ramp: drums at `hold_deg` for ramp 0, at `target_deg` for ramp 1, linear in between."""
     return (hold_deg[0] + ramp * (target_deg[0] - hold_deg[0]), hold_deg[1] + ramp * (target_deg[1] - hold_deg[1]),
@@ -74,9 +80,9 @@ class Controller:
         self._input = LawInput(0.0, SensorSample(0.0, 0, 0.0, ZERO3, ZERO3, ZERO3), NAN, 0.0, 0.0, ZERO3, ZERO3,
                                0.0, False, False)
         """The control law's input, refilled every tick (it also keeps the reference and the haptics switch)."""
-        self.mode: Mode = Mode.POSITION
+        self.mode: Mode = _checked_mode(mode)
         self.law: ControlLaw = self._make_law(self.mode)
-        self.set_mode(mode)
+        """The active mode's control law (`LAWS`), built when the mode is set."""
         self.haptics_on = False
         self.ilc_on = False
         self.state = IDLE
@@ -98,9 +104,7 @@ class Controller:
     # ---------------------------------------------------------------- switches
     def set_mode(self, mode: str) -> None:
         """Switch to `mode` (a `Mode` or its word) and build its control law."""
-        if mode not in ALL_MODES:
-            raise ValueError(f"mode must be one of {', '.join(ALL_MODES)}; got {mode!r}")
-        self.mode = Mode(mode)
+        self.mode = _checked_mode(mode)
         self.law = self._make_law(self.mode)
 
     def _make_law(self, mode: Mode) -> ControlLaw:

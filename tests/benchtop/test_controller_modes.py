@@ -1,5 +1,6 @@
-"""The benchtop test modes of the controller (app/core/benchtop.py): the reference replaces the wrist,
-the paper's control laws act on it, and the safety layer limits it as in walking."""
+"""The benchtop test modes of the controller (app/core/benchtop.py; their laws: app/core/laws/benchtop.py):
+the reference replaces the wrist, the paper's control laws act on it, and the safety layer limits it as
+in walking."""
 
 from __future__ import annotations
 

@@ -13,7 +13,6 @@ ramps its torque target itself, with `LawInput.ramp`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from app.core.gait import GaitEstimator
 from app.core.ilc import IterativeLearning
@@ -26,51 +25,59 @@ NAN3: Triple = (NAN, NAN, NAN)
 ZERO3: Triple = (0.0, 0.0, 0.0)
 
 
-@dataclass(slots=True)
 class LawInput:
-    """One tick's input to a control law; the controller owns one and refills it every tick."""
+    """One tick's input to a control law; the controller owns one and refills it every tick.
 
-    t_s: float
-    """Time of the sample."""
-    sample: SensorSample
-    """The tick's sensor sample (already through the watchdog)."""
-    ankle_deg: float
-    """Measured ankle angle from the digit encoders (`kinematics.sole_angle_deg`)."""
-    phase_pct: float
-    """Estimated percent gait cycle."""
-    ramp: float
-    """Soft-ramp factor, 0 (passive hold) to 1 (full control)."""
-    digit_torque_filtered_nm: Triple
-    """Strain-gauge digit torques through the controller's 40 Hz low-pass."""
-    drum_prev_deg: Triple
-    """The drums' last (limited) command: where a velocity command (Eq. 4) integrates from."""
-    reference: float
-    """The benchtop test's reference (units: `benchtop.REFERENCE_UNITS`); unused by the walking laws."""
-    haptics_on: bool
-    """Haptic feedback at the wrist (Eq. 2, Eq. 5) switched on."""
-    learning_on: bool
-    """Iterative learning (Eq. 1) switched on and the controller running (not ramping)."""
+    A plain class, not a dataclass: compiled by mypyc, its attributes are C struct fields."""
+
+    def __init__(self, t_s: float, sample: SensorSample, ankle_deg: float, phase_pct: float, ramp: float,
+                 digit_torque_filtered_nm: Triple, drum_prev_deg: Triple, reference: float, haptics_on: bool,
+                 learning_on: bool) -> None:
+        self.t_s = t_s
+        """Time of the sample."""
+        self.sample = sample
+        """The tick's sensor sample (already through the watchdog)."""
+        self.ankle_deg = ankle_deg
+        """Measured ankle angle from the digit encoders (`kinematics.sole_angle_deg`)."""
+        self.phase_pct = phase_pct
+        """Estimated percent gait cycle."""
+        self.ramp = ramp
+        """Soft-ramp factor, 0 (passive hold) to 1 (full control)."""
+        self.digit_torque_filtered_nm = digit_torque_filtered_nm
+        """Strain-gauge digit torques through the controller's 40 Hz low-pass."""
+        self.drum_prev_deg = drum_prev_deg
+        """The drums' last (limited) command: where a velocity command (Eq. 4) integrates from."""
+        self.reference = reference
+        """The benchtop test's reference (units: `benchtop.REFERENCE_UNITS`); unused by the walking laws."""
+        self.haptics_on = haptics_on
+        """Haptic feedback at the wrist (Eq. 2, Eq. 5) switched on."""
+        self.learning_on = learning_on
+        """Iterative learning (Eq. 1) switched on and the controller running (not ramping)."""
 
 
-@dataclass(frozen=True, slots=True)
 class Demand:
-    """A control law's result for one tick, before the soft ramp and the safety limits."""
+    """A control law's result for one tick, before the soft ramp and the safety limits; not changed after
+    it is made. A plain class, not a frozen dataclass: made every tick, its compiled constructor is a C
+    call (a frozen dataclass's generated `__init__` sets each field through `object.__setattr__`)."""
 
-    drum_cmd_deg: Triple
-    """Position command of each motor drum."""
-    drums_ramp_from_hold: bool
-    """True: `drum_cmd_deg` is a position target that the soft ramp blends in from the held pose.
-    False: the law integrated it from the last command and ramped its torque target itself."""
-    wrist_torque_nm: float
-    """Wrist torque command before the ramp (0 without haptics)."""
-    ankle_desired_deg: float
-    """Desired ankle angle, or NaN."""
-    ankle_torque_desired_nm: float
-    """Desired ankle torque, or NaN."""
-    digit_desired_deg: Triple
-    """Desired digit angles, or NaN."""
-    digit_torque_desired_nm: Triple
-    """Desired digit torques, or NaN."""
+    def __init__(self, drum_cmd_deg: Triple, drums_ramp_from_hold: bool, wrist_torque_nm: float,
+                 ankle_desired_deg: float, ankle_torque_desired_nm: float, digit_desired_deg: Triple,
+                 digit_torque_desired_nm: Triple) -> None:
+        self.drum_cmd_deg = drum_cmd_deg
+        """Position command of each motor drum."""
+        self.drums_ramp_from_hold = drums_ramp_from_hold
+        """True: `drum_cmd_deg` is a position target that the soft ramp blends in from the held pose.
+        False: the law integrated it from the last command and ramped its torque target itself."""
+        self.wrist_torque_nm = wrist_torque_nm
+        """Wrist torque command before the ramp (0 without haptics)."""
+        self.ankle_desired_deg = ankle_desired_deg
+        """Desired ankle angle, or NaN."""
+        self.ankle_torque_desired_nm = ankle_torque_desired_nm
+        """Desired ankle torque, or NaN."""
+        self.digit_desired_deg = digit_desired_deg
+        """Desired digit angles, or NaN."""
+        self.digit_torque_desired_nm = digit_torque_desired_nm
+        """Desired digit torques, or NaN."""
 
 
 class ControlLaw:
