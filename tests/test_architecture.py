@@ -187,7 +187,9 @@ def test_nothing_points_outside_the_repository() -> None:
     issues a user of this repository does not have."""
     pattern = ("DESIGN.md", "brief", "../shared")
     bad = []
-    for path in [*_sources(), *sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]:
+    for path in [*_sources(), *_sources("tests"), *sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]:
+        if path.name == "test_architecture.py":  # this file names the patterns it looks for
+            continue
         for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             if any(p in line for p in pattern):
                 bad.append(f"{_rel(path)}:{i}: {line.strip()[:80]}")

@@ -73,7 +73,7 @@ def test_every_trial_is_recorded_as_the_plan_says(sessions, protocol):
         if spec.posture == "walking":
             hs = t[g["heel_strike"][:].astype(bool)]
             strides = np.diff(hs)
-            # the simulated participant walks at a 1.2 s mean stride (0.8-1.0 m/s, DESIGN.md §2)
+            # the simulated participant walks at a 1.2 s mean stride (0.8-1.0 m/s, the paper Sec. V)
             assert len(hs) >= spec.duration_s / 1.4
             assert 1.1 < np.median(strides) < 1.4 and strides.min() > 0.6
             kinds = [k.decode() if isinstance(k, bytes) else k for k in g["events"]["kind"][:]]

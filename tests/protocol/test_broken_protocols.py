@@ -1,6 +1,6 @@
 """The broken-protocol corpus: each file has one kind of mistake and gets exactly its message and line.
 
-Messages read `FILE:LINE: field.path: what is wrong and what is allowed` (DESIGN.md §4, issue 3).
+Messages read `FILE:LINE: field.path: what is wrong and what is allowed` (docs/protocols.md).
 """
 
 from __future__ import annotations
