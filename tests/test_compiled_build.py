@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _RUN = """
 import sys, numpy as np
 import app.compiled as c
+c.use_fresh_build()  # what every entry point does first
 from app.runtime.dryrun import simulate, walking_spec
 out = []
 for mode in ("position", "torque"):
@@ -118,7 +119,8 @@ def test_no_manifest_an_incomplete_build_or_the_switch_mean_pure_python(tmp_path
 
 def test_pure_python_is_imported_from_the_sources():
     env = dict(os.environ, **{compiled.PURE_ENV: "1"})
-    code = "import app.core.controller as c, app.compiled as k; print(c.__file__); print(k.STATUS[1])"
+    code = ("import app.compiled as k; k.use_fresh_build(); import app.core.controller as c; "
+            "print(c.__file__); print(k.STATUS[1])")
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr

@@ -110,7 +110,8 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
     row = sink.rows_for(start) or drop_row
     clock.start()
     ctrl.start(0.0)
-    status, reason = TrialStatus.COMPLETED, ""
+    status: str = TrialStatus.COMPLETED
+    reason = ""
     late_ticks = 0
     stopping = False
     k = 0
