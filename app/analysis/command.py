@@ -1,4 +1,6 @@
-"""`teleop analyze SESSION.h5 [--out DIR] [--thresholds FILE]`: the paper's analysis in one command.
+"""`teleop analyze SESSION.h5 [SESSION2.h5 ...] [--out DIR] [--thresholds FILE]`: the paper's analysis
+in one command. Several files (day 1 and day 2) are analysed together: one equal cycle count across
+them (paper Sec. V-C) and one Fig. 7 with the trials of every day.
 
 Exit codes: 0 analysed (some trials may be flagged or excluded, see the table); 1 the outputs could
 not be written; 2 bad input (not an HDF5 file, an HDF5 file of another format, no completed trial,
@@ -9,6 +11,7 @@ with a one-line message on stderr.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 from collections.abc import Callable
@@ -19,9 +22,9 @@ from app.analysis.benchtop_report import render_benchtop, static_figure, static_
 from app.analysis.bode_plot import bode_figure, trace_figure
 from app.analysis.figures import SavedFigure, cycle_traces, rms_bars, safe_stem, save
 from app.analysis.report import write_report
-from app.analysis.session import AnalysisInputError, SessionAnalysis, analyse_session
+from app.analysis.session import AnalysisInputError, SessionAnalysis, analyse_session, analyse_sessions
 from app.analysis.stats import Thresholds, ThresholdsError, load_thresholds
-from app.analysis.summary import write_summary
+from app.analysis.summary import build_summary, write_summary
 from app.analysis.table import render_table
 
 PROG = "teleop analyze"
@@ -43,11 +46,13 @@ def default_out_dir(session_path: str) -> str:
     return os.path.join(os.path.dirname(os.path.abspath(session_path)), f"{stem}_analysis")
 
 
-def write_figures(a: SessionAnalysis, out_dir: str, progress: Callable[[str], None]) -> list[SavedFigure]:
+def write_figures(
+    a: SessionAnalysis, out_dir: str, progress: Callable[[str], None], fig7: bool = True, stem_prefix: str = ""
+) -> list[SavedFigure]:
     walking = [o.walking for o in a.outcomes if o.walking is not None]
     bench = [o.benchtop for o in a.outcomes if o.benchtop is not None]
     saved: list[SavedFigure] = []
-    if walking:
+    if walking and fig7:
         progress("drawing the RMS error bars (Fig. 7)")
         saved.append(
             save(
@@ -64,14 +69,15 @@ def write_figures(a: SessionAnalysis, out_dir: str, progress: Callable[[str], No
             save(
                 cycle_traces(r),
                 out_dir,
-                f"cycles_{safe_stem(r.info.name)}",
+                f"{stem_prefix}cycles_{safe_stem(r.info.name)}",
                 f"{r.info.key}: per-cycle traces of the last {len(r.cycles)} cycles (like {fig_no})",
             )
         )
     bode = [b for b in bench if b.frequency_response]
     if bode:
         saved.append(
-            save(bode_figure(bode), out_dir, "fig5_bode", "Bode plots of the benchtop tests (like Fig. 5B)")
+            save(bode_figure(bode), out_dir, f"{stem_prefix}fig5_bode",
+                 "Bode plots of the benchtop tests (like Fig. 5B)")
         )
     for b in bench:
         if b.trace is not None:
@@ -79,13 +85,13 @@ def write_figures(a: SessionAnalysis, out_dir: str, progress: Callable[[str], No
                 save(
                     trace_figure(b),
                     out_dir,
-                    f"fig5_trace_{safe_stem(b.info.name)}",
+                    f"{stem_prefix}fig5_trace_{safe_stem(b.info.name)}",
                     f"{b.info.key}: sample trace (like Fig. 5A)",
                 )
             )
     for b in static_results(bench):
         saved.append(
-            save(static_figure(b), out_dir, f"static_{safe_stem(b.info.name)}",
+            save(static_figure(b), out_dir, f"{stem_prefix}static_{safe_stem(b.info.name)}",
                  f"{b.info.key}: measured against known torques (paper Sec. IV static accuracy)")
         )
     return saved
@@ -117,20 +123,94 @@ def run_analysis(
     return AnalysisOutput(analysis, out, summary, summary_path, figures, report_path)
 
 
+@dataclass(frozen=True)
+class MultiAnalysisOutput:
+    """Several sessions analysed together: one summary.json, one Fig. 7, one report per session."""
+
+    analyses: tuple[SessionAnalysis, ...]
+    labels: tuple[str, ...]
+    out_dir: str
+    summary: dict[str, Any]
+    summary_path: str
+    figures: tuple[SavedFigure, ...]
+    report_paths: tuple[str, ...]
+
+
+def session_label(a: SessionAnalysis, k: int) -> str:
+    """`day k` (the order the files were given) and the protocol's name, for labels and headings."""
+    return f"day {k}" + (f" ({a.session.protocol_name})" if a.session.protocol_name else "")
+
+
+def default_multi_out_dir(paths: list[str]) -> str:
+    """`<stem1>+<stem2>…_analysis/` next to the first session file."""
+    stems = "+".join(os.path.splitext(os.path.basename(p))[0] for p in paths)
+    return os.path.join(os.path.dirname(os.path.abspath(paths[0])), f"{stems}_analysis")
+
+
+def run_multi_analysis(
+    session_paths: list[str],
+    out_dir: str | None = None,
+    thresholds: Thresholds | None = None,
+    progress: Callable[[str], None] = lambda _m: None,
+) -> MultiAnalysisOutput:
+    """Analyse several session files together (cycles equalised across them) and write summary.json
+    (`{"files": [<one summary per file>], "cycles_compared": ...}`), fig7_rms_errors (every day's
+    trials, labelled `day k`), each file's trial figures (prefixed `dk_`) and `report_dk.html`."""
+    thresholds = thresholds or Thresholds()
+    try:
+        analyses = analyse_sessions(session_paths, thresholds, progress)
+    except OSError as exc:
+        raise AnalysisInputError(f"cannot read a recording ({exc})") from exc
+    out = out_dir or default_multi_out_dir(session_paths)
+    os.makedirs(out, exist_ok=True)
+    labels = tuple(session_label(a, k) for k, a in enumerate(analyses, 1))
+    counts: dict[str, int] = {}
+    for a in analyses:
+        counts.update(a.cycles_compared)
+    summary = {"files": [build_summary(a) for a in analyses], "labels": list(labels), "cycles_compared": counts}
+    summary_path = os.path.join(out, "summary.json")
+    with open(summary_path, "w", encoding="utf-8") as fh:
+        json.dump(summary, fh, indent=2, allow_nan=False)
+        fh.write("\n")
+    results, prefixes = [], []
+    for a, label in zip(analyses, labels, strict=True):
+        for o in a.outcomes:
+            if o.walking is not None:
+                results.append(o.walking)
+                prefixes.append(label.split(" (")[0])
+    figures: list[SavedFigure] = []
+    if results:
+        progress("drawing the RMS error bars of every day (Fig. 7)")
+        fig7 = save(rms_bars(results, thresholds, prefixes), out, "fig7_rms_errors",
+                    "RMS tracking errors per trial of every day, mean ± SD, with perception thresholds (like Fig. 7)")
+        figures.append(fig7)
+    reports = []
+    for k, a in enumerate(analyses, 1):
+        own = write_figures(a, out, progress, fig7=False, stem_prefix=f"d{k}_")
+        figures.extend(own)
+        path = os.path.join(out, f"report_d{k}.html")
+        progress(f"writing {os.path.basename(path)}")
+        write_report(a, [*figures[:1], *own] if results else own, path)
+        reports.append(path)
+    return MultiAnalysisOutput(analyses, labels, out, summary, summary_path, tuple(figures), tuple(reports))
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG,
         description="The paper's analysis of a session recording: per-cycle RMS errors over the last 30 s, "
         "t-tests against perception thresholds, figures and an HTML report.",
     )
-    p.add_argument("session", metavar="SESSION.h5", help="session recording written by `teleop`")
+    p.add_argument("sessions", metavar="SESSION.h5", nargs="+",
+                   help="session recording(s) written by `teleop`; several (day 1, day 2) are analysed together, "
+                   "with one cycle count across them")
     p.add_argument(
         "--out", metavar="DIR", help="output folder (default: <session stem>_analysis/ next to the file)"
     )
     p.add_argument(
         "--thresholds",
         metavar="FILE",
-        help="YAML or JSON with any of wrist_deg (default 1.33), ankle_deg (2.3), ankle_torque_pct (12)",
+        help="YAML or JSON with any of wrist_deg (default 2.985), ankle_deg (2.3), ankle_torque_pct (12)",
     )
     return p
 
@@ -151,13 +231,28 @@ def analyze_main(argv: list[str]) -> int:
 
     try:
         thresholds = load_thresholds(args.thresholds)
-        out = run_analysis(args.session, args.out, thresholds, progress)
+        if len(args.sessions) > 1:
+            multi = run_multi_analysis(args.sessions, args.out, thresholds, progress)
+        else:
+            out = run_analysis(args.sessions[0], args.out, thresholds, progress)
     except (AnalysisInputError, ThresholdsError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except OSError as exc:
         print(f"{PROG}: error: cannot write the analysis outputs ({_one_line(exc)})", file=sys.stderr)
         return 1
+    if len(args.sessions) > 1:
+        for a, label in zip(multi.analyses, multi.labels, strict=True):
+            print(f"{label}: {a.session.path}")
+            print(render_table(a))
+            bench = render_benchtop(a)
+            if bench:
+                print()
+                print(bench)
+            print()
+        print(f"wrote {multi.summary_path}, {len(multi.figures)} figure(s) (PNG and SVG), "
+              f"{', '.join(multi.report_paths)}")
+        return 0
     print(render_table(out.analysis))
     bench = render_benchtop(out.analysis)
     if bench:

@@ -42,15 +42,17 @@ def save(fig: Figure, out_dir: str, stem: str, title: str) -> SavedFigure:
     return SavedFigure(stem, title, png, svg)
 
 
-def _label(r: WalkingResult) -> str:
+def _label(r: WalkingResult, prefix: str = "") -> str:
     hapt = ", haptics" if r.info.haptics else ""
     # block and trial on their own lines (underscores as spaces) so eight bars' labels do not overlap
     block, trial = r.info.block.replace("_", " "), r.info.trial.replace("_", " ")
-    return f"{block}\n{trial}\n({r.info.mode}{hapt})"
+    head = f"{prefix}\n" if prefix else ""
+    return f"{head}{block}\n{trial}\n({r.info.mode}{hapt})"
 
 
 def _bars(
-    ax, results: Sequence[WalkingResult], attr: str, ylabel: str, threshold: float, thr_label: str
+    ax, results: Sequence[WalkingResult], attr: str, ylabel: str, threshold: float, thr_label: str,
+    prefixes: dict[int, str] | None = None,
 ) -> None:
     stats = [getattr(r, attr) for r in results]
     x = np.arange(len(results))
@@ -58,15 +60,20 @@ def _bars(
     sds = [s.sd if s.n > 1 else 0.0 for s in stats]
     ax.bar(x, means, yerr=sds, capsize=4, color=MEASURED, alpha=0.85, ecolor="black")
     ax.axhline(threshold, color=THRESHOLD, linestyle="--", linewidth=1.5, label=thr_label)
-    ax.set_xticks(x, [_label(r) for r in results], fontsize=7)
+    pre = prefixes or {}
+    ax.set_xticks(x, [_label(r, pre.get(id(r), "")) for r in results], fontsize=7)
     ax.set_ylabel(ylabel)
     ax.set_ylim(0, max([threshold, *[m + s for m, s in zip(means, sds, strict=True)]]) * 1.2)
     ax.legend(loc="upper right", fontsize=7)
     ax.grid(axis="y", alpha=0.3)
 
 
-def rms_bars(results: Sequence[WalkingResult], thresholds: Thresholds) -> Figure:
+def rms_bars(
+    results: Sequence[WalkingResult], thresholds: Thresholds, prefixes: Sequence[str] | None = None
+) -> Figure:
     """Like Fig. 7: mean ± SD of the per-cycle RMS errors per trial, with the perception thresholds.
+
+    `prefixes` (one per result, e.g. "day 1"): a first label line saying which session a bar is from.
 
     A: wrist (with the literature range of wrist proprioception shaded), B: ankle position error,
     C: ankle torque error in % of the maximum torque. Panels without trials are left out.
@@ -76,6 +83,7 @@ def rms_bars(results: Sequence[WalkingResult], thresholds: Thresholds) -> Figure
     panels = 1 + bool(pos) + bool(tor)
     fig = Figure(figsize=(max(6.0, 1.3 * len(results) + 2.0), 3.2 * panels), layout="constrained")
     axes = fig.subplots(panels, 1, squeeze=False)[:, 0]
+    pre = {id(r): p for r, p in zip(results, prefixes, strict=True)} if prefixes else None
     lo, hi = WRIST_LITERATURE_RANGE_DEG
     ax = axes[0]
     ax.axhspan(
@@ -88,6 +96,7 @@ def rms_bars(results: Sequence[WalkingResult], thresholds: Thresholds) -> Figure
         "wrist RMS error (deg)",
         thresholds.wrist_deg,
         f"threshold {thresholds.wrist_deg:g} deg",
+        pre,
     )
     ax.set_ylim(0, max(ax.get_ylim()[1], hi * 1.1))
     ax.set_title("A  Wrist tracking error (participant)", loc="left", fontsize=10)
@@ -100,6 +109,7 @@ def rms_bars(results: Sequence[WalkingResult], thresholds: Thresholds) -> Figure
             "ankle RMS error (deg)",
             thresholds.ankle_deg,
             f"ankle proprioception {thresholds.ankle_deg:g} deg",
+            pre,
         )
         axes[k].set_title("B  Ankle position error (position control)", loc="left", fontsize=10)
         k += 1
@@ -111,6 +121,7 @@ def rms_bars(results: Sequence[WalkingResult], thresholds: Thresholds) -> Figure
             "ankle torque RMS error (% of max)",
             thresholds.ankle_torque_pct,
             f"ankle torque perception {thresholds.ankle_torque_pct:g} %",
+            pre,
         )
         axes[k].set_title(
             f"{'C' if pos else 'B'}  Ankle torque error (torque control)", loc="left", fontsize=10

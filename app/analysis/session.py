@@ -58,10 +58,18 @@ def _flags(info: TrialInfo) -> list[str]:
     return flags
 
 
-def analyse_session(
-    path: str, thresholds: Thresholds, progress: Callable[[str], None] = lambda _m: None
-) -> SessionAnalysis:
-    """Read the session file and analyse each trial that counts (the latest group per block/trial)."""
+@dataclass
+class _Collected:
+    """A session read and its trials triaged, before the equal-count rule (which may span files)."""
+
+    path: str
+    session: SessionInfo
+    trials: tuple[TrialInfo, ...]
+    prepared: dict[str, walking.Prepared]
+    outcomes: dict[str, TrialOutcome]
+
+
+def _collect(path: str, progress: Callable[[str], None]) -> _Collected:
     try:
         session = read_session(path)
     except SessionFileError as exc:
@@ -96,20 +104,48 @@ def analyse_session(
                 f"not analysed ({info.posture or 'unknown posture'} trial: no gait cycles)",
                 tuple(flags),
             )
-    counts = walking.equal_cycle_counts(list(prepared.values()))
-    for group, p in prepared.items():
-        progress(f"analysing {p.info.key}: {counts[walking.comparison_group(p.info)]} cycles")
-        res = walking.analyse(p, counts[walking.comparison_group(p.info)], thresholds)
+    return _Collected(path, session, tuple(trials), prepared, outcomes)
+
+
+def _finish(c: _Collected, counts: dict[str, int], thresholds: Thresholds,
+            progress: Callable[[str], None]) -> SessionAnalysis:
+    outcomes = dict(c.outcomes)
+    for group, p in c.prepared.items():
+        n_cycles = counts[walking.comparison_group(p.info)]
+        progress(f"analysing {p.info.key}: {n_cycles} cycles")
+        res = walking.analyse(p, n_cycles, thresholds)
         flags = _flags(p.info)
         if res.excluded_safe:
             flags.append(f"{res.excluded_safe} cycle(s) in the safe state left out")
         outcomes[group] = TrialOutcome(p.info, ANALYSED, "; ".join(flags), tuple(flags), walking=res)
-    ordered = tuple(outcomes[t.group] for t in trials)
+    ordered = tuple(outcomes[t.group] for t in c.trials)
     if not any(o.state == ANALYSED for o in ordered):
         if any(o.state == EXCLUDED for o in ordered):
-            raise AnalysisInputError(f"{path}: no trial could be analysed ({_why_none(ordered)})")
+            raise AnalysisInputError(f"{c.path}: no trial could be analysed ({_why_none(ordered)})")
         progress(f"note: no trial of a kind this version analyses ({_why_none(ordered)})")
-    return SessionAnalysis(session, thresholds, ordered, counts)
+    own = {g: n for g, n in counts.items()
+           if any(walking.comparison_group(p.info) == g for p in c.prepared.values())}
+    return SessionAnalysis(c.session, thresholds, ordered, own)
+
+
+def analyse_session(
+    path: str, thresholds: Thresholds, progress: Callable[[str], None] = lambda _m: None
+) -> SessionAnalysis:
+    """Read the session file and analyse each trial that counts (the latest group per block/trial)."""
+    c = _collect(path, progress)
+    counts = walking.equal_cycle_counts(list(c.prepared.values()))
+    return _finish(c, counts, thresholds, progress)
+
+
+def analyse_sessions(
+    paths: list[str], thresholds: Thresholds, progress: Callable[[str], None] = lambda _m: None
+) -> tuple[SessionAnalysis, ...]:
+    """Several session files (e.g. day 1 and day 2) analysed together, as in the paper's Fig. 7: the
+    equal-count rule (Sec. V-C) spans every file — each comparison group (testing, training) uses the
+    fewest usable cycles any of its trials has in any of the files."""
+    collected = [_collect(p, progress) for p in paths]
+    counts = walking.equal_cycle_counts([p for c in collected for p in c.prepared.values()])
+    return tuple(_finish(c, counts, thresholds, progress) for c in collected)
 
 
 def _benchtop_outcome(path: str, info: TrialInfo, flags: list[str]) -> TrialOutcome:

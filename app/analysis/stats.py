@@ -1,10 +1,13 @@
 """Perception thresholds and the one-sided one-sample t-tests against them (paper Sec. IV, V-C).
 
 Default thresholds:
-- wrist proprioception: 1.33°, the most demanding value of the literature range 1.33–4.64°.
-  A trial whose wrist error is significantly below 1.33° is below every published wrist
-  proprioceptive error, so a "pass" cannot come from picking a lenient value. The paper does not say
-  which value in the range it used; to compare with a less demanding one, pass `--thresholds`.
+- wrist proprioception: 2.985°, the average of the literature range 1.33–4.64° (paper Sec. II), which
+  is what Sec. V-C says it compared against ("the average human proprioceptive or kinesthetic error
+  taken from literature"). It is the value that reproduces the paper's own verdicts from its own
+  figures: its day-2 trials (1.55° on average, p = 6e-9 … 4e-14) are significantly below it with
+  per-cycle SDs of 0.3–0.9° (n = 20–25 cycles), whereas 1.33° would fail them (mean above threshold)
+  and any value below ≈ 2.1° would need per-cycle SDs under the encoder's 0.18° resolution.
+  docs/analysis.md gives the derivation; `--thresholds` tests against another value.
 - ankle proprioception: 2.3° (paper Sec. IV, ref. [46]).
 - ankle torque: 12 % of the maximum ankle torque (paper Sec. IV, stiffness perception, ref. [47]).
 """
@@ -22,6 +25,9 @@ import yaml
 from scipy import stats as sps
 
 WRIST_LITERATURE_RANGE_DEG = (1.33, 4.64)
+"""Wrist proprioceptive error reported in the literature, degrees (paper Sec. II, refs. [41]–[43])."""
+WRIST_DEFAULT_DEG = round(sum(WRIST_LITERATURE_RANGE_DEG) / 2.0, 3)
+"""2.985°: the average of the literature range, the comparison the paper's Sec. V-C describes."""
 
 
 class ThresholdsError(ValueError):
@@ -32,8 +38,8 @@ class ThresholdsError(ValueError):
 class Thresholds:
     """Human perception thresholds the per-cycle RMS errors are tested against."""
 
-    wrist_deg: float = WRIST_LITERATURE_RANGE_DEG[0]
-    """Wrist proprioceptive error, degrees (literature 1.33–4.64°; default the most demanding)."""
+    wrist_deg: float = WRIST_DEFAULT_DEG
+    """Wrist proprioceptive error, degrees (literature 1.33–4.64°; default their average, 2.985°)."""
     ankle_deg: float = 2.3
     """Ankle proprioceptive error, degrees (paper ref. [46])."""
     ankle_torque_pct: float = 12.0

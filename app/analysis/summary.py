@@ -59,6 +59,7 @@ def trial_record(o: TrialOutcome) -> dict[str, Any]:
     if w:
         rec["cycles_available"] = w.cycles_available
         rec["cycles_in_safe_state"] = w.excluded_safe
+        rec["cycles_in_ramp"] = w.excluded_ramp
         rec["wrist_error_over"] = "stance" if w.wrist_part == "stance" else "gait cycle"
         rec["ankle_torque_max_nm"] = finite_or_none(w.ankle_torque_max_nm)
         rec["cycle_start_s"] = [c.t_start_s for c in w.cycles]

@@ -13,6 +13,10 @@ Choices (docs/analysis.md states them for the reader):
   has — its last n cycles (the ones closest to the trial's end).
 - Ankle torque %: per-cycle RMS(τ_desired − τ_measured) over stance, divided by the maximum measured
   ankle torque over the cycles used, × 100.
+- Soft ramps: a cycle with any row in the controller's soft ramp in (from the trial start, or its
+  `safety:ramp_in` event, for `ramp_s`) or ramp out (from its `safety:ramp_out` event, and at the
+  latest `ramp_s` before the last row) is left out: the command is being blended to or from the
+  passive hold there, which is neither the participant's nor the controller's tracking.
 - Too short: a trial holding less than 30 s of rows, or fewer than 2 usable cycles in its last 30 s,
   is excluded (flagged), not fatal.
 """
@@ -20,6 +24,7 @@ Choices (docs/analysis.md states them for the reader):
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,8 +32,9 @@ import numpy as np
 from app.analysis.segmentation import WINDOW_S, Cycle, cycles_in_last, find_cycles
 from app.analysis.stats import MeanSd, Thresholds, mean_sd, p_less_than
 from app.analysis.tracking import cycle_max, cycle_rms, resample_cycles
+from app.core.params import Gains
 from app.core.vocabulary import WALKING_MODES, Mode, Posture
-from app.recording.reader import SessionFileError, TrialInfo, TrialSignals, read_signals
+from app.recording.reader import Event, SessionFileError, TrialInfo, TrialSignals, read_events, read_signals
 
 WALKING_SIGNALS = (
     "wrist_angle_deg",
@@ -80,6 +86,46 @@ class Prepared:
     cycles: tuple[Cycle, ...]
     excluded_safe: int
     """Cycles of the window left out because the safety layer held the safe state in them."""
+    excluded_ramp: int = 0
+    """Cycles of the window left out because they have rows in the soft ramp in or out."""
+
+
+_RAMP_DETAIL = re.compile(r"over ([0-9.]+) s")
+
+
+def _ramp_s(events: list[Event]) -> float:
+    """The soft-ramp duration: the `safety:ramp_in` event says it ("ramping in over 0.5 s"); else the
+    controller's default (`Gains.ramp_s`). (The reader does not expose the trial's `gains_json`.)"""
+    for e in events:
+        if e.kind == "safety:ramp_in":
+            m = _RAMP_DETAIL.search(e.detail)
+            if m:
+                return float(m.group(1))
+    return Gains().ramp_s
+
+
+def ramp_window(path: str, info: TrialInfo, first_s: float, last_s: float) -> tuple[float, float]:
+    """(end of the ramp in, start of the ramp out) in trial time, from the recorded events.
+
+    Ramp in: `ramp_s` after the last `safety:ramp_in` event (the trial start if none). Ramp out: the
+    first `safety:ramp_out` event, and at the latest `ramp_s` before the last row (a completed trial
+    ramps out over its last `ramp_s`; an interrupted one may have no event).
+    """
+    try:
+        events = read_events(path, info)
+    except SessionFileError:
+        events = []
+    r = _ramp_s(events)
+    ins = [e.t_s for e in events if e.kind == "safety:ramp_in"]
+    outs = [e.t_s for e in events if e.kind == "safety:ramp_out"]
+    ramp_in_end = (max(ins) if ins else first_s) + r
+    ramp_out_start = min([last_s - r, *outs])
+    return ramp_in_end, ramp_out_start
+
+
+def outside_ramps(cycles: list[Cycle], time_s: np.ndarray, ramp_in_end: float, ramp_out_start: float) -> list[Cycle]:
+    """The cycles none of whose rows lies in the ramp in (t < ramp_in_end) or out (t ≥ ramp_out_start)."""
+    return [c for c in cycles if c.t_start_s >= ramp_in_end and float(time_s[c.stop - 1]) < ramp_out_start]
 
 
 @dataclass(frozen=True)
@@ -101,7 +147,10 @@ def prepare(path: str, info: TrialInfo) -> Prepared | Excluded:
         return Excluded(
             info, f"too short: holds {held:.1f} s, the analysis needs the last {WINDOW_S:g} s of cycles"
         )
-    cycles = cycles_in_last(find_cycles(sig.time_s, sig["heel_strike"], sig["in_stance"]), sig.last_time_s)
+    window = cycles_in_last(find_cycles(sig.time_s, sig["heel_strike"], sig["in_stance"]), sig.last_time_s)
+    ramp_in_end, ramp_out_start = ramp_window(path, info, sig.first_time_s, sig.last_time_s)
+    cycles = outside_ramps(window, sig.time_s, ramp_in_end, ramp_out_start)
+    in_ramp = len(window) - len(cycles)
     safe = sig.signals.get("safe")
     usable = [c for c in cycles if safe is None or not safe[c.rows()].any()]
     if len(usable) < MIN_CYCLES:
@@ -110,7 +159,7 @@ def prepare(path: str, info: TrialInfo) -> Prepared | Excluded:
             info,
             f"too few cycles: {len(usable)} usable gait cycle(s) in the last {WINDOW_S:g} s{detail}, need {MIN_CYCLES}",
         )
-    return Prepared(info, sig, tuple(usable), len(cycles) - len(usable))
+    return Prepared(info, sig, tuple(usable), len(cycles) - len(usable), in_ramp)
 
 
 def _tick_s(time_s: np.ndarray) -> float:
@@ -147,6 +196,8 @@ class WalkingResult:
     p_wrist: float
     p_ankle: float
     traces: dict[str, np.ndarray] = field(default_factory=dict)
+    excluded_ramp: int = 0
+    """Cycles of the last 30 s left out because they reach into the soft ramp in or out."""
     """Signal name → (n_cycles, 101) resampled over percent gait / stance, for the figures."""
 
     @property
@@ -186,6 +237,7 @@ def analyse(prepared: Prepared, n_cycles: int, thresholds: Thresholds) -> Walkin
         cycles=tuple(cycles),
         row_offset=sig.start_row,
         excluded_safe=prepared.excluded_safe,
+        excluded_ramp=prepared.excluded_ramp,
         wrist_part=part,
         wrist_rms_deg=wrist,
         ankle_rms_deg=ankle,

@@ -53,6 +53,15 @@ class SynthTrial:
     uncommitted_rows: int = 0
     """Rows of garbage appended past the committed `n_rows` (what a crash mid-write leaves)."""
     seed: int = 0
+    tail_error: float = 0.0
+    """Added to the wrist, ankle and torque errors over the last `tail_s` of the trial (what the
+    controller's soft ramp out does to the tracking: it blends the command to the passive hold)."""
+    tail_s: float = 0.5
+
+
+RAMP_S = 0.5
+"""The controller's soft ramp (app.core.params.Gains.ramp_s default): the analysis leaves out cycles
+with rows in the first or the last RAMP_S of a trial."""
 
 
 @dataclass
@@ -70,12 +79,15 @@ class Truth:
     safe_cycles: tuple[int, ...] = ()
 
     def cycles_in_last_30s(self) -> list[int]:
-        """Indices of complete cycles lying wholly in the last 30 s, not in the safe state."""
+        """Indices of complete cycles lying wholly in the last 30 s, not in the safe state and with no
+        row in the soft ramp in (first RAMP_S) or ramp out (last RAMP_S)."""
         end = self.time_s[-1]
         out = []
         for k in range(len(self.strikes) - 1):
             t0, t1 = self.time_s[self.strikes[k]], self.time_s[self.strikes[k + 1]]
-            if t0 >= end - 30.0 and t1 <= end and k not in self.safe_cycles:
+            last_row_t = self.time_s[self.strikes[k + 1] - 1]
+            in_ramp = t0 < RAMP_S or last_row_t >= end - RAMP_S
+            if t0 >= end - 30.0 and t1 <= end and k not in self.safe_cycles and not in_ramp:
                 out.append(k)
         return out
 
@@ -189,6 +201,11 @@ def write_trial(f: h5py.File, index: int, t: SynthTrial) -> Truth:
         torque_err[s_end:b] = SWING_TORQUE_ERROR_NM
         if k in t.safe_cycles:
             safe[a + 10 : a + 20] = True
+    if t.tail_error:
+        tail = time_s >= time_s[-1] - t.tail_s
+        wrist_err[tail] += t.tail_error
+        ankle_err[tail] += t.tail_error
+        torque_err[tail] += t.tail_error
     wrist_des = 10.0 * np.sin(2 * np.pi * pct / 100.0)
     wrist = wrist_des + wrist_err
     if t.mode == "position":

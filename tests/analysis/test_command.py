@@ -67,7 +67,7 @@ def test_summary_json_schema_and_numbers(run):
     assert sess["software_version"] == "0.1.0-test"
     assert sess["late_ticks"] == 2
     assert sess["safety_events"] == {"total": 1, "by_kind": {"safety:saturation": 1}}
-    assert sess["thresholds"] == {"wrist_deg": 1.33, "ankle_deg": 2.3, "ankle_torque_pct": 12.0}
+    assert sess["thresholds"] == {"wrist_deg": 2.985, "ankle_deg": 2.3, "ankle_torque_pct": 12.0}
     trials = {f"{t['block']}/{t['trial']}": t for t in s["trials"]}
     assert list(trials) == [
         "train_seated/sine",
@@ -91,7 +91,7 @@ def test_summary_json_schema_and_numbers(run):
     assert pos["wrist_rms_deg"]["mean"] == pytest.approx(expected.mean())
     assert pos["wrist_rms_deg"]["sd"] == pytest.approx(expected.std(ddof=1))
     assert pos["p_wrist"] == pytest.approx(
-        sps.ttest_1samp(expected, 1.33, alternative="less").pvalue, rel=1e-9
+        sps.ttest_1samp(expected, 2.985, alternative="less").pvalue, rel=1e-9
     )
     assert trials["torque/less_pf"]["ankle_rms_deg"] is None
     assert trials["torque/less_pf"]["ankle_torque_rms_pct"]["mean"] > 0

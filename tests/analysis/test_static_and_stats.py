@@ -10,7 +10,14 @@ import pytest
 from scipy import stats as sps
 
 from app.analysis.static import static_accuracy
-from app.analysis.stats import Thresholds, ThresholdsError, load_thresholds, mean_sd, p_less_than
+from app.analysis.stats import (
+    WRIST_LITERATURE_RANGE_DEG,
+    Thresholds,
+    ThresholdsError,
+    load_thresholds,
+    mean_sd,
+    p_less_than,
+)
 
 
 def test_static_accuracy_of_known_errors():
@@ -67,13 +74,13 @@ def test_mean_sd_uses_sample_sd():
 
 
 def test_thresholds_defaults_and_files(tmp_path):
-    assert load_thresholds(None) == Thresholds(1.33, 2.3, 12.0)
+    assert load_thresholds(None) == Thresholds(2.985, 2.3, 12.0)
     y = tmp_path / "t.yaml"
     y.write_text("wrist_deg: 4.64\n")
     assert load_thresholds(str(y)) == Thresholds(4.64, 2.3, 12.0)
     j = tmp_path / "t.json"
     j.write_text(json.dumps({"ankle_deg": 3, "ankle_torque_pct": 10}))
-    assert load_thresholds(str(j)) == Thresholds(1.33, 3.0, 10.0)
+    assert load_thresholds(str(j)) == Thresholds(2.985, 3.0, 10.0)
 
 
 @pytest.mark.parametrize(
@@ -93,3 +100,33 @@ def test_bad_thresholds_files_name_the_problem(tmp_path, text, match):
         load_thresholds(str(p))
     with pytest.raises(ThresholdsError, match="not found"):
         load_thresholds(str(tmp_path / "missing.yaml"))
+
+
+# The paper's own figures (Sec. V-D): the day-2 wrist p-values (Pos less/more PF, PosH less/more PF),
+# all trials "significantly less than human wrist proprioceptive error", 1.55° average after training.
+PAPER_DAY2_WRIST_P = (1.18e-8, 6.04e-9, 1.25e-14, 4.10e-14)
+PAPER_DAY2_WRIST_MEAN_DEG = 1.55
+ENCODER_RESOLUTION_DEG = 0.18  # paper Sec. II: RM08 encoder
+
+
+def _implied_sd(threshold, p, n):
+    """The per-cycle SD a trial of mean 1.55° and n cycles must have for the paper's p at `threshold`."""
+    t = -sps.t.ppf(p, n - 1)
+    return (threshold - PAPER_DAY2_WRIST_MEAN_DEG) * math.sqrt(n) / t
+
+
+@pytest.mark.parametrize("n_cycles", [20, 25])
+def test_default_wrist_threshold_reproduces_the_papers_day2_verdicts_from_its_own_figures(n_cycles):
+    """At the default, the paper's p-values imply per-cycle SDs a walking human can have (above the
+    encoder's resolution, below 1°); at the literature minimum 1.33° a 1.55° mean cannot be below it."""
+    default = Thresholds().wrist_deg
+    lo, hi = WRIST_LITERATURE_RANGE_DEG
+    assert lo < default < hi
+    for p in PAPER_DAY2_WRIST_P:
+        assert ENCODER_RESOLUTION_DEG < _implied_sd(default, p, n_cycles) < 1.0
+    # 1.33°: a sample with mean 1.55° is never significantly below it, whatever its SD
+    rng = np.random.default_rng(0)
+    sample = PAPER_DAY2_WRIST_MEAN_DEG + 0.5 * rng.standard_normal(n_cycles)
+    sample += PAPER_DAY2_WRIST_MEAN_DEG - sample.mean()
+    assert p_less_than(sample, lo) > 0.5
+    assert p_less_than(sample, default) < 1e-6

@@ -57,7 +57,7 @@ def test_position_trial_per_cycle_rms_are_the_known_errors_of_the_last_cycles(pa
         np.testing.assert_allclose(w.ankle_rms_deg, np.abs(truth.ankle_error_deg[idx]), rtol=1e-12)
         assert w.ankle_torque_rms_pct is None
         assert w.p_wrist == pytest.approx(
-            sps.ttest_1samp(np.abs(truth.wrist_error_deg[idx]), 1.33, alternative="less").pvalue, rel=1e-9
+            sps.ttest_1samp(np.abs(truth.wrist_error_deg[idx]), 2.985, alternative="less").pvalue, rel=1e-9
         )
         assert w.p_ankle == pytest.approx(
             sps.ttest_1samp(np.abs(truth.ankle_error_deg[idx]), 2.3, alternative="less").pvalue, rel=1e-9
@@ -110,7 +110,9 @@ def test_direct_computation_from_the_hdf5_datasets_agrees(paperish):
         hs = np.flatnonzero(g["heel_strike"][...])
         err = g["wrist_desired_deg"][...] - g["wrist_angle_deg"][...]
         aerr = g["ankle_desired_deg"][...] - g["ankle_angle_deg"][...]
-    pairs = [(s, e) for s, e in zip(hs[:-1], hs[1:], strict=True) if t[s] >= t[-1] - 30.0][-n:]
+    # cycles in the last 30 s, none of whose rows is in the last 0.5 s (the soft ramp out)
+    pairs = [(s, e) for s, e in zip(hs[:-1], hs[1:], strict=True)
+             if t[s] >= t[-1] - 30.0 and t[e - 1] < t[-1] - 0.5][-n:]
     wrist = [np.sqrt(np.mean(err[s:e] ** 2)) for s, e in pairs]
     ankle = [np.sqrt(np.mean(aerr[s:e] ** 2)) for s, e in pairs]
     w = _by_key(a)["pos/a"].walking
@@ -204,3 +206,23 @@ def test_rows_past_the_committed_n_rows_are_ignored(tmp_path):
     np.testing.assert_array_equal(
         a.outcomes[1].walking.ankle_torque_rms_pct, b.outcomes[1].walking.ankle_torque_rms_pct
     )
+
+
+@pytest.mark.parametrize("mode, x_axis", [("position", "gait"), ("torque", "stance")])
+def test_an_error_confined_to_the_last_half_second_leaves_per_cycle_statistics_unchanged(tmp_path, mode, x_axis):
+    """The soft ramp out (last 0.5 s) is not tracking: a heel strike at 44.8 s of a 45 s trial puts
+    the cycle 43.6–44.8 s partly into it; a 10° / 10 N·m error there must not reach the statistics."""
+    strides = [1.2] * 60  # strikes at 0.4 + 1.2 k: one at 44.8 s, inside the last 0.5 s
+    stats = []
+    for tail in (0.0, 10.0):
+        path = str(tmp_path / f"tail{tail:g}_{mode}.h5")
+        write_session(path, SynthSession(trials=[SynthTrial("t", "a", mode=mode, x_axis=x_axis, duration_s=45.0,
+                                                            stride_s=strides, tail_error=tail, seed=3)]))
+        w = _by_key(analyse_session(path, Thresholds()))["t/a"].walking
+        stats.append((w.wrist_rms_deg, w.ankle_rms_deg if mode == "position" else w.ankle_torque_rms_pct,
+                      [c.t_start_s for c in w.cycles]))
+    (w0, a0, c0), (w1, a1, c1) = stats
+    assert c0 == c1
+    assert 43.6 not in [round(t, 6) for t in c1] and 42.4 in [round(t, 6) for t in c1]  # the cycle reaching into the ramp is left out
+    np.testing.assert_array_equal(w0, w1)
+    np.testing.assert_array_equal(a0, a1)
