@@ -5,14 +5,17 @@
 # tau_ankle_des = k_s*theta_ankle + k_a*theta_wrist (Eq. 3); with haptics on, the wrist feels a
 # virtual spring, tau_wrist = -k_w*theta_wrist (Eq. 5). The participant acts in stance only, so the
 # walking trajectories are drawn against percent stance.
-# Every block has two 5-minute trials with two different trajectories (Fig. 6).
+# Every training and testing block has two 5-minute trials with two different trajectories (Fig. 6);
+# training is seated or standing with sines against time, never walking, and its trajectories differ
+# from the testing ones (Sec. V-B). docs/paper_fig6.yaml is the paper's protocol as data.
 # Check it with: teleop validate protocols/day1_torque_control.yaml
 
 name: day1_torque_control
 description: >
-  Day 1 (Welker et al., Fig. 6): acclimation, then torque control with the wrist virtual spring:
-  training seated and standing with sines, walking training, and testing while walking with less
-  and more plantarflexion torque at push-off. Two 5-minute trials per block.
+  Day 1 (Welker et al., Fig. 6): acclimation (an addition: the paper does not say what it was), then
+  torque control with the wrist virtual spring: training seated and standing with sines, and testing
+  while walking with less and more plantarflexion torque at push-off. Two 5-minute trials per
+  training or testing block.
 
 defaults:
   mode: torque
@@ -20,6 +23,9 @@ defaults:
   duration_s: 300      # 5 minutes per trial (Sec. V-A)
 
 blocks:
+  # ADDITION (not in the paper; listed in docs/paper_fig6.yaml under additions): the paper says only
+  # that the participant "acclimated to the system" on day 1. This reading of it is ours, and its
+  # 120 s trials are shorter than the 5 minutes of the paper's training and testing trials.
   # Acclimation: two short, slow sines in position control without haptics, seated, so the
   # participant learns the display and what the ankle does when the wrist moves.
   - name: acclimation
@@ -54,17 +60,6 @@ blocks:
         trajectory: {sine: {amplitude_deg: 15, frequency_hz: 0.3, window_s: 10}}
       - name: large_sine
         trajectory: {sine: {amplitude_deg: 20, frequency_hz: 0.5, window_s: 10}}
-
-  # Walking training on the treadmill with the two test trajectories (percent stance).
-  - name: torque_training_walking
-    kind: training
-    posture: walking
-    x_axis: stance
-    trials:
-      - name: less_plantarflexion
-        trajectory: less_plantarflexion.csv    # wrist extension at push-off removes ~15 % torque
-      - name: more_plantarflexion
-        trajectory: more_plantarflexion.csv    # wrist flexion at push-off adds ~15 % torque
 
   # Testing: the paper's torque-control results (Fig. 7, Fig. 9) come from these two trials.
   - name: torque_testing_walking

@@ -7,14 +7,16 @@
 # Iterative learning runs only in the last 90 s of the walking trials (Sec. V-A: 3.5 minutes to
 # settle into a consistent cyclic pattern first), so it turns on at 210 s of each 5-minute trial.
 # Walking trajectories are drawn against percent gait cycle and restart at every heel strike.
-# Every block has two 5-minute trials with two different trajectories (Fig. 6).
+# Every block has two 5-minute trials with two different trajectories (Fig. 6); training is seated
+# or standing with sines against time, never walking, and its trajectories differ from the testing
+# ones (Sec. V-B). docs/paper_fig6.yaml is the paper's protocol as data.
 # Check it with: teleop validate protocols/day2_position_control.yaml
 
 name: day2_position_control
 description: >
   Day 2 (Welker et al., Fig. 6): position control without haptic feedback (training seated and
-  standing with sines, walking training, testing with passive walking and active push-off), then
-  the same four blocks with haptic feedback of ankle torque at the wrist. Iterative learning for the
+  standing with sines, testing while walking with passive walking and active push-off), then the
+  same three blocks with haptic feedback of ankle torque at the wrist. Iterative learning for the
   last 90 s of every walking trial. Two 5-minute trials per block.
 
 defaults:
@@ -43,19 +45,6 @@ blocks:
         trajectory: {sine: {amplitude_deg: 15, frequency_hz: 0.3, window_s: 10}}
       - name: large_sine
         trajectory: {sine: {amplitude_deg: 25, frequency_hz: 0.4, window_s: 10}}
-
-  # Walking training with the two test trajectories (percent gait), ILC in the last 90 s.
-  - name: pos_training_walking
-    kind: training
-    posture: walking
-    haptics: false
-    x_axis: gait
-    ilc: {last_s: 90}
-    trials:
-      - name: passive_walking
-        trajectory: passive_walking.csv   # the normative ankle angle / alpha
-      - name: active_push_off
-        trajectory: active_push_off.csv   # the same with a deeper push-off plantarflexion
 
   # Testing (Fig. 7 and 8, "Pos").
   - name: pos_testing_walking
@@ -90,18 +79,6 @@ blocks:
         trajectory: {sine: {amplitude_deg: 15, frequency_hz: 0.3, window_s: 10}}
       - name: large_sine
         trajectory: {sine: {amplitude_deg: 25, frequency_hz: 0.4, window_s: 10}}
-
-  - name: posh_training_walking
-    kind: training
-    posture: walking
-    haptics: true
-    x_axis: gait
-    ilc: {last_s: 90}
-    trials:
-      - name: passive_walking
-        trajectory: passive_walking.csv
-      - name: active_push_off
-        trajectory: active_push_off.csv
 
   # Testing (Fig. 7 and 8, "PosH").
   - name: posh_testing_walking

@@ -33,19 +33,18 @@ def test_every_shipped_protocol_loads(path: Path) -> None:
 def test_day2_is_position_control_without_then_with_haptics() -> None:
     plan = load_plan(PROTOCOLS / "day2_position_control.yaml")
     blocks = list(dict.fromkeys(spec.block for spec in plan.trials))
-    assert blocks == ["pos_training_seated", "pos_training_standing", "pos_training_walking", "pos_testing_walking",
-                      "posh_training_seated", "posh_training_standing", "posh_training_walking",
-                      "posh_testing_walking"]
-    assert len(plan.trials) == 16  # two trials per block
+    assert blocks == ["pos_training_seated", "pos_training_standing", "pos_testing_walking",
+                      "posh_training_seated", "posh_training_standing", "posh_testing_walking"]
+    assert len(plan.trials) == 12  # two trials per block
     assert all(spec.mode == "position" and spec.duration_s == 300.0 for spec in plan.trials)
-    assert [spec.haptics for spec in plan.trials] == [False] * 8 + [True] * 8
+    assert [spec.haptics for spec in plan.trials] == [False] * 6 + [True] * 6
     walking = [spec for spec in plan.trials if spec.posture == "walking"]
-    assert len(walking) == 8
+    assert len(walking) == 4
     for spec in walking:
         assert spec.ilc_on_at_s == 210.0
         assert spec.x_axis == "gait"
         assert isinstance(spec.trajectory, TableTrajectory)
-    assert [spec.trajectory.name for spec in walking] == ["passive_walking.csv", "active_push_off.csv"] * 4
+    assert [spec.trajectory.name for spec in walking] == ["passive_walking.csv", "active_push_off.csv"] * 2
     testing = [spec.key for spec in plan.trials if spec.kind == "testing"]
     assert testing == ["pos_testing_walking/passive_walking", "pos_testing_walking/active_push_off",
                        "posh_testing_walking/passive_walking", "posh_testing_walking/active_push_off"]
@@ -83,7 +82,7 @@ def test_demo_takes_two_minutes_and_shows_each_kind_of_trial() -> None:
 
 def test_describe_plan_lists_blocks_trials_and_total_time() -> None:
     text = describe_plan(load_plan(PROTOCOLS / "day2_position_control.yaml"))
-    assert "8 blocks, 16 trials, 80 min in total" in text
+    assert "6 blocks, 12 trials, 60 min in total" in text
     assert "block posh_testing_walking: testing, walking" in text
     assert "passive_walking.csv, ILC from 210 s" in text
     assert describe_plan(load_plan(PROTOCOLS / "demo.yaml")).endswith("3 blocks, 3 trials, 2 min in total")
