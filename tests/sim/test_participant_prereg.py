@@ -29,6 +29,9 @@ from app.runtime.dryrun import walking_spec
 from app.runtime.memory import MemorySink
 from app.runtime.trial import StopRequest, run_trial
 
+pytestmark = pytest.mark.skip(
+    reason="the participant model these predictions test is on branch sim-participant-wip (not merged yet)")
+
 SEEDS = (11, 12)
 DAY1 = [("torque", False, "less_plantarflexion.csv"), ("torque", False, "more_plantarflexion.csv")]
 DAY2 = [("position", False, "passive_walking.csv"), ("position", False, "active_push_off.csv"),
