@@ -46,8 +46,8 @@ def test_every_column_of_the_built_row_holds_the_field_its_source_names() -> Non
 
 def test_sources_name_real_fields_and_every_input_field_is_recorded_or_known() -> None:
     names = {"sensors": {f.name for f in fields(SensorSample)},
-             "control": {f.name for f in fields(ControlOutput)},
-             "command": {f.name for f in fields(RigCommand)}}
+             "control": set(ControlOutput.FIELDS),
+             "command": set(RigCommand.FIELDS)}
     used = {(c.source.split(".")[0], c.source.split(".")[1]) for c in COLUMNS}
     for where, name in used:
         if where != "loop":
