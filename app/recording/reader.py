@@ -28,7 +28,7 @@ import numpy as np
 
 from app.core.vocabulary import TrialStatus
 from app.recording.liveness import writer_alive, writer_identity
-from app.recording.records import EVENTS_DATASET, FORMAT_NAME, FORMAT_VERSION, TRIALS_GROUP
+from app.recording.records import EVENTS_DATASET, FORMAT_NAME, FORMAT_VERSION, FORMAT_VERSIONS, TRIALS_GROUP
 from app.recording.schema import BOOL_COLUMNS, COLUMNS
 from app.recording.session_info import Event, SessionInfo, TrialInfo, TrialSignals, as_int
 
@@ -92,7 +92,7 @@ def _open(path: PathLike) -> h5py.File:
         raise SessionFileError(f"{p}: an HDF5 file of another format, not a session recording ({what}, "
                                f"expected {FORMAT_NAME!r}); give a session file written by `teleop run`")
     version = _attr(f, "format_version", None)
-    if not isinstance(version, int) or version > FORMAT_VERSION:
+    if not isinstance(version, int) or version not in FORMAT_VERSIONS:
         f.close()
         raise SessionFileError(
             f"{p}: session format version {version!r} is not supported by this software (reads up to "

@@ -14,7 +14,10 @@ from app.core.vocabulary import FINAL_TRIAL_STATUSES, TrialStatus
 from app.core.vocabulary import SESSION_STATUSES as _SESSION_STATUSES
 
 FORMAT_NAME = "teleop-session"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""2: chunks compressed (gzip + shuffle), flags as uint8, fill-only chunks not stored; 1: uncompressed,
+flags as an HDF5 enum (bool). The reader reads both."""
+FORMAT_VERSIONS = (1, 2)
 TRIALS_GROUP = "trials"
 EVENTS_DATASET = "events"
 

@@ -92,13 +92,16 @@ def prepare(args: argparse.Namespace):
     fsync = args.speed != "max"
     try:
         if session.resuming:
+            indices = list(range(session.start_index, len(plan.trials)))
+            _check_room(Path(args.resume).parent, plan, indices, "resuming it",
+                        "nothing was written to the file; free space, or copy the file to a disk with room")
             recorder = SessionRecorder.open_existing(args.resume, fsync=fsync)
-            return (plan, list(range(session.start_index, len(plan.trials))), recorder, fit, session.seed,
-                    session.participant, backend)
+            return (plan, indices, recorder, fit, session.seed, session.participant, backend)
         try:
             indices = select_trials(plan, args.only)
         except ValueError as err:
             raise BadInput(str(err)) from None
+        _check_room(Path(args.out), plan, indices, "this session")
         meta = SessionMeta(participant=session.participant, protocol_name=plan.name,
                            protocol_path=args.protocol, protocol_yaml=plan.yaml_text, software_version=__version__,
                            start_time=now_iso(), backend=args.backend, seed=args.seed,
@@ -107,10 +110,22 @@ def prepare(args: argparse.Namespace):
                            hot_path=app.compiled.STATUS[1])
         Path(args.out).mkdir(parents=True, exist_ok=True)
         recorder = SessionRecorder.create(args.out, meta, fsync=fsync)
-    except (RecorderError, SessionFileError) as err:
+    except (RecorderError, SessionFileError, BadInput) as err:
         backend.close()
         raise BadInput(str(err)) from None
     return plan, indices, recorder, fit, args.seed, session.participant, backend
+
+
+def _check_room(folder: Path, plan: Plan, indices: list[int], what: str,
+                hint: str = "free space or choose another --out") -> None:
+    """Refuse (exit 2) before anything is written when the disk cannot hold the trials to run."""
+    from app.recording.diskspace import DiskFull, check_room, session_bytes
+
+    try:
+        check_room(folder, session_bytes([plan.trials[i].duration_s for i in indices]),
+                   f"{what} ({len(indices)} trials, {sum(plan.trials[i].duration_s for i in indices):.0f} s)", hint)
+    except DiskFull as err:
+        raise BadInput(str(err)) from None
 
 
 def speed_summary(simulated_s: float, wall_s: float, cpu_s: float) -> str:
@@ -143,18 +158,35 @@ def run_command(args: argparse.Namespace) -> int:
         stop.abort(f"{name}: stopped by the operator")
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    recorder.on_disk_full = stop.interrupt  # the trial ramps out at once and ends `interrupted`
     total_s = sum(plan.trials[i].duration_s for i in indices)
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]
     from app.recording.sink import RecorderSink
 
     sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
+    from app.recording.recorder import RecorderError
+
     wall0, cpu0 = time.monotonic(), time.process_time()
+    failed = ""
     try:
-        result = run_session(plan, indices, backend, fit, sink, clock, stop, participant, args.backend, seed)
+        try:
+            result = run_session(plan, indices, backend, fit, sink, clock, stop, participant, args.backend, seed)
+        except RecorderError as err:  # the file could not take a write, even into the freed reserve
+            failed = str(err)
+        try:
+            recorder.close()
+        except RecorderError as err:
+            failed = failed or str(err)
     finally:
-        recorder.close()
+        recorder.close()  # a no-op once closed
         for s, h in old.items():
             signal.signal(s, h)
+    if failed or recorder.disk_full:
+        why = failed or f"{recorder.disk_full}; the trial was stopped (safe state) and marked interrupted"
+        print(f"teleop run: {why}; {recorder.path} keeps every committed block; free space, then "
+              f"`teleop run --resume {recorder.path}`", file=sys.stderr)
+        print(recorder.path)
+        return EXIT_TRIAL_FAILED
     if not args.quiet:
         print(speed_summary(sum(r.duration_s for _, r in result.results), time.monotonic() - wall0,
                             time.process_time() - cpu0), file=sys.stderr)

@@ -183,8 +183,8 @@ def test_hdf5_of_another_format_or_version(tmp_path, capsys):
     p2 = str(tmp_path / "newer.h5")
     write_session(p2, SynthSession(trials=[SynthTrial("pos", "a")]))
     with h5py.File(p2, "a") as f:
-        f.attrs["format_version"] = 2
-    _expect_exit_2([p2], capsys, "format version 2")
+        f.attrs["format_version"] = 3
+    _expect_exit_2([p2], capsys, "format version 3")
 
 
 def test_no_completed_trial(tmp_path, capsys):

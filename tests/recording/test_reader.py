@@ -44,8 +44,8 @@ def test_hdf5_not_in_our_format_gives_a_clear_error(tmp_path: Path) -> None:
         read_session(path)
     with h5py.File(path, "a") as f:
         f.attrs["format"] = "teleop-session"
-        f.attrs["format_version"] = 2
-    with pytest.raises(SessionFileError, match="version 2 is not supported.*update the software"):
+        f.attrs["format_version"] = 3
+    with pytest.raises(SessionFileError, match="version 3 is not supported.*update the software"):
         read_session(path)
 
 
@@ -239,7 +239,7 @@ def _kill_mid_write(path: Path, extra: int) -> None:
             if name == "events":
                 d[n0:] = np.array([(9.0, "safety:estop", "uncommitted")] * extra, dtype=d.dtype)
             else:
-                d[n0:] = True if d.dtype == np.bool_ else 1e6
+                d[n0:] = 1 if d.dtype in (np.bool_, np.uint8) else 1e6
 
 
 def test_a_killed_file_reads_as_interrupted_with_only_its_committed_rows(tmp_path: Path) -> None:

@@ -105,7 +105,7 @@ def test_round_trip_of_rows_attributes_and_events(tmp_path: Path) -> None:
 
     with h5py.File(rec.path, "r") as f:
         root = dict(f.attrs)
-        assert root["format"] == FORMAT_NAME and root["format_version"] == 1
+        assert root["format"] == FORMAT_NAME and root["format_version"] == 2
         for key, value in META.root_attrs().items():
             assert root[key] == value, key
         assert root["session_status"] == "aborted" and root["writer"] == ""
@@ -133,7 +133,7 @@ def test_round_trip_of_rows_attributes_and_events(tmp_path: Path) -> None:
         np.testing.assert_array_equal(g["ankle_torque_nm"][:], i + COLUMN_OFFSETS["ankle_torque_nm"] / 100)
         off = COLUMN_OFFSETS["motor_angle_cmd_deg"]
         np.testing.assert_array_equal(g["motor_angle_cmd_deg"][:], i[:, None] + np.array([off, off + 1, off + 2]) / 100)
-        assert g["heel_strike"].dtype == np.bool_
+        assert g["heel_strike"].dtype == np.uint8  # format 2: flags as 0/1 (MATLAB, R: no HDF5 enum)
         np.testing.assert_array_equal(g["heel_strike"][:], i % 10 == 0)
         np.testing.assert_array_equal(g["ilc_on"][:], i > 500)
         assert g["haptics_on"][:].all() and not g["safe"][:].any()

@@ -1,0 +1,110 @@
+"""Benchmark: what the HDF5 recorder adds to the closed loop, and the file it writes.
+
+    python bench/recorder.py [--seconds 300] [--mode position|torque] [--repeat 2]
+                             [--config level=1,threads=0,chunk=1000 ...]
+
+Runs the same simulated walking trial back to back without recording (rows built, then dropped) and
+with the recorder in each configuration (fsync off, as `teleop run --speed max`), alternating, and
+prints per configuration: µs/tick added (this process's CPU time, all threads — `time.process_time`;
+and wall time), file size and its size scaled to a 5-minute trial. Timing lives here, never in tests.
+The first line says which hot path ran (`TELEOP_PURE_PYTHON=1` times the sources).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from app.compiled import use_fresh_build  # noqa: E402
+
+use_fresh_build()
+
+from app.devices.sim.backend import SimBackend  # noqa: E402,F401 - imported before timing (scipy)
+from app.recording.recorder import SessionRecorder  # noqa: E402
+from app.recording.records import SessionMeta  # noqa: E402
+from app.recording.sink import RecorderSink  # noqa: E402
+from app.runtime.dryrun import simulate, walking_spec  # noqa: E402
+
+
+class NullSink:
+    def record(self, rec) -> None:
+        pass
+
+    def rows_for(self, start):
+        return _drop
+
+
+def _drop(row) -> None:
+    pass
+
+
+def parse_config(text: str) -> dict[str, int]:
+    cfg = {"level": 1, "threads": 0, "chunk": 1000}
+    for part in filter(None, text.split(",")):
+        key, _, value = part.partition("=")
+        if key not in cfg:
+            raise SystemExit(f"--config: unknown key {key!r} (level, threads, chunk)")
+        cfg[key] = int(value)
+    return cfg
+
+
+def run(spec, sink) -> tuple[float, float, int]:
+    c0, w0 = time.process_time(), time.perf_counter()
+    _, res, _ = simulate(spec, seed=1, sink=sink)
+    if isinstance(sink, RecorderSink):
+        sink.recorder.close()
+    return time.process_time() - c0, time.perf_counter() - w0, res.n_ticks
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=300.0, help="simulated seconds of the walking trial")
+    ap.add_argument("--mode", choices=("position", "torque"), default="position")
+    ap.add_argument("--repeat", type=int, default=2, help="alternating runs of each configuration")
+    ap.add_argument("--config", action="append", default=None,
+                    help="recorder configuration, e.g. level=1,threads=0,chunk=1000 (repeatable)")
+    args = ap.parse_args()
+    configs = [parse_config(c) for c in (args.config or ["level=1,threads=0,chunk=1000"])]
+    spec = walking_spec(mode=args.mode, duration_s=args.seconds, ilc_last_s=min(90.0, args.seconds / 2))
+
+    import app.compiled
+
+    print(f"hot path: {app.compiled.STATUS[1]}")
+    print(f"trial: {args.mode} walking, {args.seconds:.0f} s simulated, {args.repeat} alternating runs each")
+    base_cpu, base_wall = [], []
+    results: dict[int, tuple[list[float], list[float], int]] = {i: ([], [], 0) for i in range(len(configs))}
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(args.repeat):
+            cpu, wall, ticks = run(spec, NullSink())
+            base_cpu.append(cpu / ticks)
+            base_wall.append(wall / ticks)
+            for i, cfg in enumerate(configs):
+                out = Path(tmp) / f"{i}-{r}"
+                rec = SessionRecorder.create(out, SessionMeta(participant="bench", protocol_name="bench"),
+                                             fsync=False, gzip_level=cfg["level"], threads=cfg["threads"],
+                                             min_block_rows=cfg["chunk"],
+                                             max_block_rows=max(16000, cfg["chunk"]))
+                cpu, wall, ticks = run(spec, RecorderSink(rec))
+                cpus, walls, _ = results[i]
+                cpus.append(cpu / ticks)
+                walls.append(wall / ticks)
+                results[i] = (cpus, walls, rec.path.stat().st_size)
+    b_cpu, b_wall = statistics.median(base_cpu), statistics.median(base_wall)
+    print(f"closed loop, no recording: {1e6 * b_cpu:6.2f} us/tick CPU, {1e6 * b_wall:6.2f} us/tick wall")
+    for i, cfg in enumerate(configs):
+        cpus, walls, size = results[i]
+        c, w = statistics.median(cpus), statistics.median(walls)
+        label = ",".join(f"{k}={v}" for k, v in cfg.items())
+        print(f"recording {label:26s}: +{1e6 * (c - b_cpu):5.2f} us/tick CPU, +{1e6 * (w - b_wall):5.2f} us/tick "
+              f"wall; file {size / 1e6:6.2f} MB = {size / 1e6 * 300 / args.seconds:6.2f} MB per 5-min trial")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
