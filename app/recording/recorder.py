@@ -40,6 +40,7 @@ import numpy as np
 
 from app.recording import diskspace
 from app.recording.diskspace import DiskFull, is_enospc
+from app.recording.provenance import provenance
 from app.recording.reader import read_session, writer_identity
 from app.recording.records import (
     EVENTS_DATASET,
@@ -159,6 +160,7 @@ class SessionRecorder:
         else:
             raise RecorderError(f"{folder}: 1000 session files named {stem}*.h5 already exist; choose another --out")
         try:
+            f.attrs.update(provenance())
             f.attrs.update(meta.root_attrs())
             f.attrs["session_status"] = RUNNING
             f.attrs["writer"] = writer_identity()

@@ -56,6 +56,10 @@ class SessionMeta:
     hot_path: str = ""
     """Which build of the 1 kHz path ran: compiled by mypyc, or the Python sources and why (same rows);
     the caller passes `app.compiled.STATUS[1]`."""
+    rig_path: str = ""
+    """The rig file used (`--rig`), empty for the built-in simulated rig."""
+    rig_yaml: str = ""
+    """That rig file's full text."""
     software_version: str = app.__version__
     start_time: str = field(default_factory=now_iso)
     """ISO 8601 with timezone; also names the file."""
@@ -79,6 +83,8 @@ class SessionMeta:
             "loop_affinity": self.loop_affinity,
             "core_keeper": self.core_keeper,
             "hot_path": self.hot_path,
+            "rig_path": self.rig_path,
+            "rig_yaml": self.rig_yaml,
         }
 
 
@@ -104,6 +110,9 @@ class TrialAttrs:
     device_json: str = "{}"
     benchtop_json: str = ""
     """A benchtop test's trajectory as JSON (its segments; `SweepTrajectory.as_record`), else empty."""
+    trajectory_json: str = ""
+    """The trajectory's contents as JSON: a table's `name`, `x_axis`, `pct`, `wrist_deg` and `source`
+    (the CSV's comment header), a sine's parameters; empty if unknown."""
 
     @property
     def key(self) -> str:
@@ -126,4 +135,5 @@ class TrialAttrs:
             "gains_json": self.gains_json,
             "device_json": self.device_json,
             "benchtop_json": self.benchtop_json,
+            "trajectory_json": self.trajectory_json,
         }

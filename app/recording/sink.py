@@ -11,6 +11,14 @@ from app.recording.recorder import SessionRecorder, TrialAttrs, TrialWriter
 from app.runtime.stream import HeelStrike, IlcOn, Record, RowWriter, Safety, SessionEnd, TrialEnd, TrialStart
 
 
+def trajectory_json(traj: object) -> str:
+    """A trajectory's contents as JSON (a table's samples and header, a sine's parameters)."""
+    if dataclasses.is_dataclass(traj) and not isinstance(traj, type):
+        record = {"type": type(traj).__name__, **dataclasses.asdict(traj)}
+        return json.dumps(record, default=str)
+    return ""
+
+
 def trial_attrs(index: int, spec: TrialSpec) -> TrialAttrs:
     ilc_at = spec.ilc_on_at_s
     bench = spec.trajectory.as_record()  # benchtop tests: their segments
@@ -20,7 +28,8 @@ def trial_attrs(index: int, spec: TrialSpec) -> TrialAttrs:
         planned_duration_s=float(spec.duration_s), ilc_on_at_s=float("nan") if ilc_at is None else float(ilc_at),
         index=index, gains_json=json.dumps(dataclasses.asdict(spec.gains)),
         device_json=json.dumps(dataclasses.asdict(spec.device)),
-        benchtop_json=json.dumps(bench) if bench is not None else "")
+        benchtop_json=json.dumps(bench) if bench is not None else "",
+        trajectory_json=trajectory_json(spec.trajectory))
 
 
 class RecorderSink:

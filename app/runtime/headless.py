@@ -90,12 +90,17 @@ def prepare(args: argparse.Namespace):
     # fsync protects against power loss; a kill -9 is survived either way (the page cache outlives the
     # process), so the as-fast-as-possible dry runs skip it
     fsync = args.speed != "max"
+    # as fast as possible (virtual clock): 16000-row chunks (fewer, better compressed; a crash loses at
+    # most a block, as before) compressed by two threads; paced runs keep 1000-row chunks (one a second)
+    options = {"fsync": fsync}
+    if args.speed == "max":
+        options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
     try:
         if session.resuming:
             indices = list(range(session.start_index, len(plan.trials)))
             _check_room(Path(args.resume).parent, plan, indices, "resuming it",
                         "nothing was written to the file; free space, or copy the file to a disk with room")
-            recorder = SessionRecorder.open_existing(args.resume, fsync=fsync)
+            recorder = SessionRecorder.open_existing(args.resume, **options)
             return (plan, indices, recorder, fit, session.seed, session.participant, backend)
         try:
             indices = select_trials(plan, args.only)
@@ -107,13 +112,21 @@ def prepare(args: argparse.Namespace):
                            start_time=now_iso(), backend=args.backend, seed=args.seed,
                            fit_toe_offset_deg=fit.toe_offset_deg, fit_height_m=fit.height_m,
                            wrist_side=fit.wrist_side, realtime_priority="virtual",
-                           hot_path=app.compiled.STATUS[1])
+                           hot_path=app.compiled.STATUS[1], rig_path=rig.path if rig is not None else "",
+                           rig_yaml=_read_text(rig.path) if rig is not None else "")
         Path(args.out).mkdir(parents=True, exist_ok=True)
-        recorder = SessionRecorder.create(args.out, meta, fsync=fsync)
+        recorder = SessionRecorder.create(args.out, meta, **options)
     except (RecorderError, SessionFileError, BadInput) as err:
         backend.close()
         raise BadInput(str(err)) from None
     return plan, indices, recorder, fit, args.seed, session.participant, backend
+
+
+def _read_text(path: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return ""
 
 
 def _check_room(folder: Path, plan: Plan, indices: list[int], what: str,

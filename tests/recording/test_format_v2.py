@@ -130,3 +130,35 @@ def test_a_version_1_file_reads_and_resumes_into_version_2(tmp_path: Path) -> No
     new, _ = read_trial(path, info.trials[1])
     np.testing.assert_array_equal(old["heel_strike"], np.arange(n) % 2 == 0)
     np.testing.assert_array_equal(new["heel_strike"], np.arange(1200) % 2 == 0)
+
+
+def test_provenance_at_the_root_and_the_trajectory_in_each_trial(tmp_path: Path) -> None:
+    """Plain h5py finds every provenance attribute, the trajectory's contents and a description on
+    every dataset (issue 14, item 3)."""
+    import platform
+
+    import app
+    from app.recording.sink import RecorderSink
+    from app.runtime.dryrun import simulate, walking_spec
+
+    rec = SessionRecorder.create(tmp_path, META, fsync=False)
+    spec = walking_spec(duration_s=2.0, ilc_last_s=None)
+    simulate(spec, seed=1, sink=RecorderSink(rec))
+    rec.close()
+    with h5py.File(rec.path, "r") as f:
+        a = f.attrs
+        for name in ("software_version", "software_commit", "software_dirty", "python_version", "numpy_version",
+                     "h5py_version", "qt_version", "host", "rig_path", "rig_yaml"):
+            assert name in a, name
+        assert a["software_version"] == app.__version__ and a["python_version"] == platform.python_version()
+        assert a["numpy_version"] == np.__version__ and a["h5py_version"] == h5py.__version__
+        commit = str(a["software_commit"])
+        assert commit == "unknown" or (len(commit) == 40 and a["software_dirty"] in ("true", "false"))
+        g = f["trials"][next(iter(f["trials"]))]
+        import json
+
+        traj = json.loads(g.attrs["trajectory_json"])
+        assert traj["name"] == "passive_walking.csv"
+        assert traj["wrist_deg"] == list(spec.trajectory.wrist_deg) and traj["pct"] == list(spec.trajectory.pct)
+        for name, d in g.items():
+            assert str(d.attrs["description"]).strip(), name
