@@ -1,0 +1,258 @@
+"""One trial's writer: buffers the 1 kHz rows and events and writes them as compressed chunks with a
+two-phase commit (the reasoning is in app/recording/recorder.py and docs/recording_format.md)."""
+
+from __future__ import annotations
+
+import math
+import zlib
+from typing import TYPE_CHECKING
+
+import h5py
+import numpy as np
+
+from app.recording import diskspace
+from app.recording.diskspace import is_enospc
+from app.recording.h5layout import EVENT_DTYPE, SEVERITY, RecorderError
+from app.recording.records import EVENTS_DATASET, TRIAL_STATUSES, TrialAttrs
+from app.recording.schema import COLUMN_OFFSETS, COLUMNS, ROW_FIELDS, ROW_LEN
+
+if TYPE_CHECKING:
+    from app.recording.recorder import SessionRecorder
+
+def _append(d: h5py.Dataset, n0: int, values: np.ndarray) -> None:
+    """Resize `d` to n0 + len(values) rows and write `values` there (low-level: ~3× less overhead)."""
+    values = np.ascontiguousarray(values)
+    dsid = d.id
+    dsid.set_extent((n0 + values.shape[0], *values.shape[1:]))
+    file_space = dsid.get_space()
+    file_space.select_hyperslab((n0,) + (0,) * (values.ndim - 1), values.shape)
+    dsid.write(h5py.h5s.create_simple(values.shape), file_space, values)
+
+
+def _encode(values: np.ndarray, shuffle: bool, level: int) -> bytes | None:
+    """One chunk as HDF5's filter pipeline (shuffle, then deflate) would store it; None when it holds
+    only the fill value (NaN for floats, 0 for flags): such a chunk is not written."""
+    if shuffle:
+        if np.isnan(values).all():
+            return None
+        raw = values.view(np.uint8).reshape(-1, values.dtype.itemsize).T.tobytes()
+    else:
+        if not values.any():
+            return None
+        raw = values.tobytes()
+    return zlib.compress(raw, level) if level else raw
+
+
+class _Column:
+    """One dataset of the trial as the writer sees it."""
+
+    __slots__ = ("name", "dsid", "lo", "hi", "width", "flag", "fill")
+
+    def __init__(self, name: str, d: h5py.Dataset, lo: int, width: int, flag: bool) -> None:
+        self.name, self.dsid, self.lo, self.hi, self.width, self.flag = name, d.id, lo, lo + width, width, flag
+        self.fill = 0 if flag else math.nan
+
+
+class TrialWriter:
+    """Appends one trial's rows and events; `end` closes the trial."""
+
+    def __init__(self, rec: SessionRecorder, group: h5py.Group, attrs: TrialAttrs) -> None:
+        self.rec = rec
+        self.group = group.name
+        """Full HDF5 path of the trial's group."""
+        self.attrs = attrs
+        self.rows_committed = 0
+        self.events_committed = 0
+        self.rows_dropped = 0
+        """Rows not recorded because the disk was full."""
+        self.block_rows: list[int] = []
+        """Rows of each block written, in order (the last one may be short: the trial's end)."""
+        self.chunks_written = 0
+        self.chunks_skipped = 0
+        """Chunks holding only the fill value, not written (they read as NaN / 0)."""
+        self._g = group
+        self._columns = [_Column(col.name, group[col.name], COLUMN_OFFSETS[col.name], col.width, col.kind == "bool")
+                         for col in COLUMNS]
+        self._events_ds = group[EVENTS_DATASET]
+        self._rows: list[tuple[float | bool, ...]] = []
+        self._events: list[tuple[float, str, str]] = []
+        self._pending: dict[str, object] = {}
+        self._last_time_s = 0.0
+        self._last_write = rec.clock()
+        self._check_at = rec.min_block_rows
+        self._check_every = max(1, min(250, rec.min_block_rows))
+        self._ended = False
+
+    def append(self, row: tuple[float | bool, ...]) -> None:
+        """One tick: a flat tuple of ROW_LEN floats/bools in the order of ROW_FIELDS."""
+        rows = self._rows
+        rows.append(row)
+        if len(rows) >= self._check_at:
+            self._maybe_write()
+
+    def event(self, t_s: float, kind: str, detail: str = "") -> None:
+        """One row of the `events` table, written with the next block."""
+        self._events.append((float(t_s), str(kind), str(detail)))
+
+    def set_note(self, text: str) -> None:
+        """The trial's `notes` attribute (the experimenter's free text), written with the next block."""
+        self._pending["notes"] = str(text)
+
+    def add_attrs(self, attrs: dict[str, float | int | str]) -> None:
+        """More trial attributes (a hardware link's statistics), written with the next block."""
+        self._pending.update(attrs)
+
+    def flush(self) -> None:
+        """Write and commit the whole chunks buffered now (the rest waits for more rows or the end)."""
+        self._check_active()
+        if self._rows:
+            self._block(self._rows)  # every buffered row checked now
+        self._write(final=False)
+
+    def end(self, status: str, reason: str = "", duration_s: float | None = None, late_ticks: int = 0) -> None:
+        """Write the rest, then set `status`, `reason`, `duration_s` (None/NaN: the last time_s), `late_ticks`.
+
+        After a full disk the trial is `interrupted` whatever `status` says, and the reason says why."""
+        self._check_active()
+        if status not in TRIAL_STATUSES:
+            raise RecorderError(f"trial status {status!r}: use one of {', '.join(TRIAL_STATUSES)}")
+        if self._rows:
+            self._last_time_s = float(self._rows[-1][0])
+        if duration_s is None or math.isnan(duration_s):
+            duration_s = self._last_time_s
+        self._pending.update({"status": str(status), "reason": str(reason), "duration_s": float(duration_s),
+                              "late_ticks": int(late_ticks)})
+        try:
+            self._write(final=True)
+        finally:
+            self._ended = True
+            self._check_at = 0  # the next append reaches _maybe_write, which refuses
+            self.rec._trial_ended()
+
+    # ---- writing ----------------------------------------------------------------------------
+
+    def _check_active(self) -> None:
+        if self._ended:
+            raise RecorderError(f"trial {self.attrs.key} has ended; begin a new trial to record more")
+
+    def _maybe_write(self) -> None:
+        self._check_active()
+        rec = self.rec
+        if rec.disk_full or rec.broken:  # nothing more is written before the end: keep memory bounded
+            cap = 2 * rec.max_block_rows  # the rows right after the last commit are kept, the rest dropped
+            if len(self._rows) > cap:
+                self.rows_dropped += len(self._rows) - cap
+                del self._rows[cap:]
+            self._check_at = len(self._rows) + self._check_every
+            return
+        n = len(self._rows)
+        if n >= rec.max_block_rows or rec.clock() - self._last_write >= rec.write_interval_s:
+            self._write(final=False)
+        else:
+            self._check_at = min(n + self._check_every, rec.max_block_rows)
+
+    def _block(self, rows: list[tuple[float | bool, ...]]) -> np.ndarray:
+        """The rows as a (ROW_LEN, n) array: one contiguous line per scalar."""
+        try:
+            block = np.array(rows, dtype=np.float64)
+        except ValueError:
+            block = np.empty(0)
+        if block.ndim != 2 or block.shape[1] != ROW_LEN:
+            bad = sorted(set(map(len, rows)) - {ROW_LEN})
+            raise RecorderError(
+                f"trial {self.attrs.key}: rows must hold {ROW_LEN} values in the order of "
+                f"app.recording.schema.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
+            )
+        return block
+
+    def _chunks(self, block: np.ndarray, n0: int) -> list[tuple[_Column, int, np.ndarray]]:
+        """(column, first row, chunk values padded to whole chunks) of every chunk of the block."""
+        c = self.rec.chunk_rows
+        n = block.shape[0]
+        pad = -n % c
+        jobs = []
+        for col in self._columns:
+            values = block[:, col.lo] if col.width == 1 else block[:, col.lo : col.hi]
+            values = (values != 0.0).astype(np.uint8) if col.flag else np.ascontiguousarray(values)
+            if pad:
+                tail = np.full((pad, *values.shape[1:]), col.fill, dtype=values.dtype)
+                values = np.concatenate([values, tail])
+            for i in range(0, n + pad, c):
+                jobs.append((col, n0 + i, values[i : i + c]))
+        return jobs
+
+    def _write_rows(self, block: np.ndarray, n0: int) -> None:
+        """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once."""
+        rec = self.rec
+        jobs = self._chunks(block, n0)
+        level = rec.gzip_level
+
+        def encode(job: tuple[_Column, int, np.ndarray]) -> bytes | None:
+            return _encode(job[2], not job[0].flag and level > 0, level)
+
+        encoded = list(rec._pool.map(encode, jobs)) if rec._pool is not None else [encode(j) for j in jobs]
+        n_end = n0 + block.shape[0]
+        for col in self._columns:
+            col.dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
+        for (col, row0, _), data in zip(jobs, encoded, strict=True):
+            if data is None:
+                self.chunks_skipped += 1
+                continue
+            col.dsid.write_direct_chunk((row0,) if col.width == 1 else (row0, 0), data)
+            self.chunks_written += 1
+
+    def _write(self, final: bool) -> None:
+        """Phase 1: append the buffered rows (whole chunks; at the end all) and events, flush.
+        Phase 2: commit the counts, flush. A full disk stops the rows; what was committed stays."""
+        rec = self.rec
+        rows = self._rows
+        n = len(rows) if final else len(rows) // rec.chunk_rows * rec.chunk_rows
+        n_ev = len(self._events)
+        n0, e0 = self.rows_committed, self.events_committed
+        attrs = dict(self._pending)
+        if rec.broken:
+            self.rows_dropped += len(rows)
+            self._rows, self._events, self._pending = [], [], {}
+            return
+        if n and not rec.check_room(n * ROW_LEN * 8):
+            if final:  # the reserve is free now: the rows after the last commit go in as far as they fit
+                room = diskspace.free_bytes(rec.path) - diskspace.BLOCK_MARGIN_BYTES
+                n = max(0, min(n, room // (2 * ROW_LEN * 8)))
+            else:
+                n = 0  # kept in memory for the trial's end
+        block = self._block(rows[:n]) if n else None
+        if block is not None:
+            full_before = rec.disk_full
+            try:
+                self._write_rows(block, n0)
+            except SEVERITY as exc:
+                if not is_enospc(exc):
+                    raise
+                rec.mark_disk_full(f"disk full: writing {rec.path.name} failed (no space left on the device)")
+            if rec.disk_full and not full_before:  # the write failed: its rows do not count
+                block = None
+            else:
+                self._last_time_s = float(block[-1, 0])
+                attrs.setdefault("duration_s", self._last_time_s)
+        n = 0 if block is None else n
+        if n_ev:
+            _append(self._events_ds, e0, np.array(self._events, dtype=EVENT_DTYPE))
+        if n or n_ev:
+            rec._flush()  # on ENOSPC it flushes again into the freed reserve: phase 1 is then complete
+        if rec.disk_full:
+            attrs["status"] = "interrupted"
+            given = str(attrs.get("reason", self._g.attrs.get("reason", "")))
+            attrs["reason"] = rec.disk_full if not given or rec.disk_full in given else f"{rec.disk_full} ({given})"
+        attrs["n_rows"] = n0 + n
+        attrs["n_events"] = e0 + n_ev
+        for name, value in attrs.items():
+            self._g.attrs.modify(name, value)  # in place where type and shape allow
+        rec._flush()
+        self.rows_committed, self.events_committed = n0 + n, e0 + n_ev
+        if n:
+            self.block_rows.append(n)
+        self.rows_dropped += len(rows) - n if final else 0
+        self._rows = [] if final else rows[n:]
+        self._events, self._pending = [], {}
+        self._last_write = rec.clock()
+        self._check_at = rec.min_block_rows
