@@ -126,6 +126,14 @@ class Fit:
                  f"{device.toe_length_m} m (toe); must be below {limit:.3f} m")
 
 
+WRIST_RATE_MAX_NM_S = 40.0
+"""The loosest wrist torque rate limit (N·m/s): 1 N·m, the device's maximum, in 25 ms."""
+STALE_TICKS_MAX = 20
+"""The most ticks a sensor stream may stand still before the watchdog trips (20 ms at 1 kHz)."""
+OVERRUN_LIMIT_MAX_S = 0.005
+"""The latest a tick may start before the watchdog trips (s)."""
+
+
 @dataclass(frozen=True)
 class Gains:
     """Controller gains (paper Table I) and the safety settings (app/core/safety.py)."""
@@ -164,13 +172,13 @@ class Gains:
     # safety
     wrist_torque_limit_nm: float = 1.0
     """Wrist torque saturation, at most the device's maximum (protocols may lower it)."""
-    wrist_torque_rate_max_nm_s: float = 40.0
+    wrist_torque_rate_max_nm_s: float = WRIST_RATE_MAX_NM_S
     """Wrist torque command rate limit."""
     ramp_s: float = 0.5
     """Soft ramp in at trial start and out at stop/abort."""
-    stale_ticks: int = 20
+    stale_ticks: int = STALE_TICKS_MAX
     """A sensor sample counter that does not advance for this many ticks trips the watchdog."""
-    overrun_limit_s: float = 0.005
+    overrun_limit_s: float = OVERRUN_LIMIT_MAX_S
     """A control tick later than this trips the watchdog (the loop reports its lateness)."""
 
     def __post_init__(self) -> None:
@@ -193,10 +201,16 @@ class Gains:
                  f"must be within 0–0.1 N·m/°, got {self.k_w_nm_per_deg!r}")
         _require(n, "wrist_torque_limit_nm", self.wrist_torque_limit_nm >= 0.0,
                  f"must not be negative, got {self.wrist_torque_limit_nm!r}")
-        _require(n, "wrist_torque_rate_max_nm_s", self.wrist_torque_rate_max_nm_s > 0, "must be positive")
+        # the safety settings may only be tightened: their defaults are the loosest the software allows
+        _require(n, "wrist_torque_rate_max_nm_s", 0.0 < self.wrist_torque_rate_max_nm_s <= WRIST_RATE_MAX_NM_S,
+                 f"must be within 0–{WRIST_RATE_MAX_NM_S:g} N·m/s (a protocol may only tighten it), "
+                 f"got {self.wrist_torque_rate_max_nm_s!r}")
         _require(n, "ramp_s", 0.0 < self.ramp_s <= 5.0, f"must be within 0–5 s, got {self.ramp_s!r}")
-        _require(n, "stale_ticks", self.stale_ticks >= 1, "must be at least 1")
-        _require(n, "overrun_limit_s", self.overrun_limit_s > 0, "must be positive")
+        _require(n, "stale_ticks", 1 <= self.stale_ticks <= STALE_TICKS_MAX,
+                 f"must be within 1–{STALE_TICKS_MAX} ticks (a protocol may only tighten it), got {self.stale_ticks!r}")
+        _require(n, "overrun_limit_s", 0.0 < self.overrun_limit_s <= OVERRUN_LIMIT_MAX_S,
+                 f"must be within 0–{OVERRUN_LIMIT_MAX_S:g} s (a protocol may only tighten it), "
+                 f"got {self.overrun_limit_s!r}")
 
     def validate_against(self, device: DeviceParams) -> None:
         _require("Gains", "wrist_torque_limit_nm", self.wrist_torque_limit_nm <= device.wrist_torque_max_nm,

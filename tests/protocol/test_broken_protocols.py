@@ -68,6 +68,10 @@ EXPECTED: dict[str, list[tuple[int, str]]] = {
     "ilc_on_torque.yaml": [(11, "blocks[0].trials[0].ilc: iterative learning (Eq. 1) only works in position "
                                 "mode, but blocks[0].mode is 'torque'; set ilc: null for torque trials")],
     "gains_out_of_bounds.yaml": [(9, "blocks[0].gains.k_l: must be within 0–1, got 1.5")],
+    "gains_safety_loosened.yaml": [
+        (4, "gains.wrist_torque_rate_max_nm_s: must be within 0–40 N·m/s (a protocol may only tighten it), got 1e+300"),
+        (5, "gains.overrun_limit_s: must be within 0–0.005 s (a protocol may only tighten it), got 1e+300"),
+        (6, "gains.stale_ticks: must be within 1–20 ticks (a protocol may only tighten it), got 1000000000")],
     "device_invalid.yaml": [(4, "device.wrist_torque_max_nm: must be positive, got 0.0")],
     "device_constant_set.yaml": [(4, "device.capstan_ratio: a physical constant of the device, set in the rig "
                                      "file (rigs/*.yaml, device:); a protocol may only lower a limit: "
