@@ -48,6 +48,12 @@ def _rig(args: argparse.Namespace):
     return rig
 
 
+STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT,
+                                           signal.SIGUSR1, signal.SIGUSR2)
+"""Each ramps the rig out and marks the trial `aborted` with the signal's name (a closed terminal or a
+dropped ssh session sends SIGHUP), then the file is closed: exit 130."""
+
+
 def _backend(name: str, seed: int, plan: Plan, fit: Fit, rig=None):  # noqa: ANN001
     """The rig's backend; a hardware one connected (handshake) now, before any file is written."""
     from app.devices.errors import HandshakeError
@@ -170,7 +176,7 @@ def run_command(args: argparse.Namespace) -> int:
         got_signal.append(name)
         stop.abort(f"{name}: stopped by the operator")
 
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    old = {s: signal.signal(s, on_signal) for s in STOP_SIGNALS}
     recorder.on_disk_full = stop.interrupt  # the trial ramps out at once and ends `interrupted`
     total_s = sum(plan.trials[i].duration_s for i in indices)
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]

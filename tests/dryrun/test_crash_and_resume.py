@@ -12,6 +12,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+import pytest
 
 from app.recording.reader import read_session
 
@@ -68,18 +69,22 @@ def test_kill_9_loses_at_most_a_second_and_resume_completes(tmp_path):
         assert len(f["trials"]) == 4  # the interrupted group is kept, the trial re-run in a new one
 
 
-def test_ctrl_c_aborts_the_trial_and_closes_the_file(tmp_path):
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGHUP", "SIGQUIT", "SIGUSR1"])
+def test_ctrl_c_a_closed_terminal_or_a_stray_signal_aborts_the_trial_and_closes_the_file(tmp_path, sig):
+    """Ctrl+C, a closed terminal or dropped ssh session (SIGHUP), SIGQUIT, SIGUSR1: each ramps out,
+    marks the trial aborted with the signal's name and closes the file (before, SIGHUP/SIGQUIT/SIGUSR1
+    killed the run with no ramp out and no abort mark)."""
     proc = start_run(tmp_path, "--speed", "5")
     path, created = wait_for_file(tmp_path, proc)
     while time.monotonic() - created < 2.0:
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(getattr(signal, sig))
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert stdout.strip().splitlines()[-1] == str(path)
     info = read_session(path)
     assert info.trials[0].status == "aborted"
-    assert "SIGINT" in info.trials[0].reason
+    assert sig in info.trials[0].reason
     with h5py.File(path, "r") as f:
         g = f["trials"][sorted(f["trials"])[0]]
         safe = g["safe"][: int(g.attrs["n_rows"])]

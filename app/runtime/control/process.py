@@ -235,7 +235,7 @@ class ControlProcess:
         print(f"teleop control: {why}; holding the safe state and exiting", file=sys.stderr)
 
     def on_sigterm(self, signum, frame) -> None:  # noqa: ARG002
-        why = "the control process was terminated (SIGTERM)"
+        why = f"the control process was terminated ({signal.Signals(signum).name})"
         if self.stop is not None:
             self.stop.interrupt(why)
             self.stop.emergency_stop(why)
@@ -383,7 +383,8 @@ def control_main(config: ControlConfig, device: DeviceParams | None, commands, r
 
     records_fd = records.fileno()
     proc = ControlProcess(config, device, commands, records_fd, ring_name, link, gui_pid)
-    signal.signal(signal.SIGTERM, proc.on_sigterm)
+    for sig in (signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1, signal.SIGUSR2):
+        signal.signal(sig, proc.on_sigterm)  # never killed mid-trial without the safe state
     if os.getppid() != gui_pid:
         proc._gui_gone("the GUI process died before the control process started")  # noqa: SLF001
     code = proc.run()
