@@ -83,7 +83,7 @@ def test_every_trial_is_recorded_as_the_plan_says(sessions, protocol):
 def test_day2_has_ilc_at_210_s_in_every_position_walking_trial(sessions):
     groups = trials(_session_file(sessions, "day2_position_control"))
     walking = [g for g in groups if g.attrs["posture"] == "walking"]
-    assert len(walking) == 8
+    assert len(walking) == 4  # Fig. 6, day 2: testing without, then with haptics, two trajectories each
     for g in walking:
         assert g.attrs["ilc_on_at_s"] == 210.0
         assert g["time_s"].shape[0] == 300_000
