@@ -93,7 +93,8 @@ class Controller:
         """The drums' pose at the start of the ramp in, captured from the first sample (`_hold`)."""
         self._prev_motor: Triple = ZERO3
         self._have_prev_motor = False
-        """The last drum command (`_prev_motor`), set from the first sample before any command."""
+        """The last drum command (`_prev_motor`), set from the first sample before any command (within
+        the drum range: the first command never lies outside it)."""
         self._prev_wrist = 0.0
         self._tau_f: Triple = ZERO3
         """The digit torques through a 40 Hz low-pass (the cable compensation of Eq. 1, Eq. 2's ankle torque)."""
@@ -168,7 +169,7 @@ class Controller:
             fault = safety.check_lateness(self._late_s)
             self._late_s = 0.0
         if not self._have_prev_motor:
-            self._prev_motor = s.motor_angle_deg if fault is None else ZERO3
+            self._prev_motor = safety.within_range(s.motor_angle_deg) if fault is None else ZERO3
             self._have_prev_motor = True
         if fault is not None:
             if self.state != SAFE:
@@ -195,7 +196,7 @@ class Controller:
         if state in (IDLE, STOPPED, SAFE):
             return self._hold_command(t_s, s, hs)
         if not self._have_hold:
-            self._hold = s.motor_angle_deg
+            self._hold = self.safety.within_range(s.motor_angle_deg)
             self._have_hold = True
         ramp = 1.0 if state == RUNNING else self._update_ramp(t_s)
         if self.state == STOPPED:

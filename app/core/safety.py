@@ -156,8 +156,19 @@ class SafetyLayer:
                 c_deg = p_deg + step_deg
             elif c_deg < p_deg - step_deg:
                 c_deg = p_deg - step_deg
-            out_deg[i] = c_deg
+            # the range before the rate: a previous command beyond the range (never one of ours) is
+            # left at once, never followed out
+            out_deg[i] = lo_deg[i] if c_deg < lo_deg[i] else (hi_deg[i] if c_deg > hi_deg[i] else c_deg)
         return (out_deg[0], out_deg[1], out_deg[2])
+
+    def within_range(self, drum_deg: Triple) -> Triple:
+        """`drum_deg` clamped to the drum command range (the first command's starting point: a drum
+        read a little beyond its range, inside the watchdog's band, is held at the range's edge)."""
+        lo_deg, hi_deg = self.motor_min_deg, self.motor_max_deg
+        d0, d1, d2 = drum_deg
+        return (lo_deg[0] if d0 < lo_deg[0] else (hi_deg[0] if d0 > hi_deg[0] else d0),
+                lo_deg[1] if d1 < lo_deg[1] else (hi_deg[1] if d1 > hi_deg[1] else d1),
+                lo_deg[2] if d2 < lo_deg[2] else (hi_deg[2] if d2 > hi_deg[2] else d2))
 
     def note_clamp(self, t_s: float, key: str, clamped: bool, detail: str) -> None:
         """A control law clamped a desired value (ankle angle, ankle or digit torque): report it once when
