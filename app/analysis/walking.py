@@ -14,7 +14,7 @@ Choices (docs/analysis.md states them for the reader):
 - Ankle torque %: per-cycle RMS(τ_desired − τ_measured) over stance, divided by the maximum measured
   ankle torque over the cycles used, × 100.
 - Soft ramps: a cycle with any row in the controller's soft ramp in (from the trial start, or its
-  `safety:ramp_in` event, for `ramp_s`) or ramp out (from its `safety:ramp_out` event, and at the
+  `lifecycle:ramp_in` event, for `ramp_s`) or ramp out (from its `lifecycle:ramp_out` event, and at the
   latest `ramp_s` before the last row) is left out: the command is being blended to or from the
   passive hold there, which is neither the participant's nor the controller's tracking.
 - Too short: a trial holding less than 30 s of rows, or fewer than 2 usable cycles in its last 30 s,
@@ -93,11 +93,17 @@ class Prepared:
 _RAMP_DETAIL = re.compile(r"over ([0-9.]+) s")
 
 
+RAMP_IN_KINDS = ("lifecycle:ramp_in", "safety:ramp_in")
+RAMP_OUT_KINDS = ("lifecycle:ramp_out", "safety:ramp_out")
+"""The ramps' event kinds: lifecycle events; safety events in files written before."""
+
+
 def _ramp_s(events: list[Event]) -> float:
-    """The soft-ramp duration: the `safety:ramp_in` event says it ("ramping in over 0.5 s"); else the
+    """The soft-ramp duration: the `lifecycle:ramp_in` event (`safety:ramp_in` in older files) says it
+    ("ramping in over 0.5 s"); else the
     controller's default (`Gains.ramp_s`). (The reader does not expose the trial's `gains_json`.)"""
     for e in events:
-        if e.kind == "safety:ramp_in":
+        if e.kind in RAMP_IN_KINDS:
             m = _RAMP_DETAIL.search(e.detail)
             if m:
                 return float(m.group(1))
@@ -107,8 +113,9 @@ def _ramp_s(events: list[Event]) -> float:
 def ramp_window(path: str, info: TrialInfo, first_s: float, last_s: float) -> tuple[float, float]:
     """(end of the ramp in, start of the ramp out) in trial time, from the recorded events.
 
-    Ramp in: `ramp_s` after the last `safety:ramp_in` event (the trial start if none). Ramp out: the
-    first `safety:ramp_out` event, and at the latest `ramp_s` before the last row (a completed trial
+    Ramp in: `ramp_s` after the last `lifecycle:ramp_in` event (the trial start if none). Ramp out: the
+    first `lifecycle:ramp_out` event (files before the lifecycle kinds: `safety:ramp_in`/`_out`), and
+    at the latest `ramp_s` before the last row (a completed trial
     ramps out over its last `ramp_s`; an interrupted one may have no event).
     """
     try:
@@ -116,8 +123,8 @@ def ramp_window(path: str, info: TrialInfo, first_s: float, last_s: float) -> tu
     except SessionFileError:
         events = []
     r = _ramp_s(events)
-    ins = [e.t_s for e in events if e.kind == "safety:ramp_in"]
-    outs = [e.t_s for e in events if e.kind == "safety:ramp_out"]
+    ins = [e.t_s for e in events if e.kind in RAMP_IN_KINDS]
+    outs = [e.t_s for e in events if e.kind in RAMP_OUT_KINDS]
     ramp_in_end = (max(ins) if ins else first_s) + r
     ramp_out_start = min([last_s - r, *outs])
     return ramp_in_end, ramp_out_start

@@ -35,6 +35,9 @@ from app.core.samples import ControlOutput, RigCommand, SafetyEvent, SensorSampl
 from app.core.vocabulary import BENCHTOP_MODES, WALKING_MODES, Mode
 
 IDLE, RAMP_IN, RUNNING, RAMP_OUT, STOPPED, SAFE = "idle", "ramp_in", "running", "ramp_out", "stopped", "safe"
+RAMP_IN_EVENT, RAMP_OUT_EVENT = "lifecycle:ramp_in", "lifecycle:ramp_out"
+"""The ramps' events: the trial's lifecycle, recorded as their own kind (docs/recording_format.md), not
+safety events."""
 MODES: tuple[Mode, ...] = WALKING_MODES
 ALL_MODES: tuple[Mode, ...] = WALKING_MODES + BENCHTOP_MODES
 
@@ -134,14 +137,14 @@ class Controller:
         self.state = RAMP_IN
         self._ramp_t0 = t_s
         self._have_hold = False  # captured from the next sample
-        self.safety.report(t_s, "ramp_in", f"ramping in over {self.gains.ramp_s:g} s")
+        self.safety.report(t_s, RAMP_IN_EVENT, f"ramping in over {self.gains.ramp_s:g} s")
 
     def stop(self, t_s: float, reason: str = "stop") -> None:
         """Soft ramp out to the passive hold (end of trial, abort)."""
         if self.state in (RAMP_IN, RUNNING):
             self.state = RAMP_OUT
             self._ramp_t0 = t_s - (1.0 - self.ramp) * self.gains.ramp_s
-            self.safety.report(t_s, "ramp_out", reason)
+            self.safety.report(t_s, RAMP_OUT_EVENT, reason)
 
     def estop(self, t_s: float, reason: str = "E-STOP pressed") -> None:
         """Safe state from the very next command (and this tick's, if called before `step`)."""
@@ -198,6 +201,7 @@ class Controller:
         if not self._have_hold:
             self._hold = self.safety.within_range(s.motor_angle_deg)
             self._have_hold = True
+            self._input.drum_hold_deg = self._hold
         ramp = 1.0 if state == RUNNING else self._update_ramp(t_s)
         if self.state == STOPPED:
             return self._hold_command(t_s, s, hs)

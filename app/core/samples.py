@@ -122,10 +122,11 @@ def _repr(obj: object, names: tuple[str, ...]) -> str:
 
 @dataclass(frozen=True, slots=True)
 class SafetyEvent:
-    """A safety action, reported by the controller and written to the recording's events table."""
+    """A safety action or a lifecycle step, reported by the controller and written to the recording's
+    events table."""
 
     t_s: float
     kind: str
     """One of: saturation, rate_limit, watchdog_nan, watchdog_stale, watchdog_range, watchdog_overrun,
-    estop, ramp_in, ramp_out, safe_state."""
+    estop, safe_state; or a lifecycle step, with its prefix: lifecycle:ramp_in, lifecycle:ramp_out."""
     detail: str

@@ -62,7 +62,8 @@ class RecorderSink:
         elif isinstance(rec, HeelStrike):
             self.tw.event(rec.t_s, "heel_strike", f"stride estimate {rec.stride_s:.3f} s")
         elif isinstance(rec, Safety):
-            self.tw.event(rec.t_s, f"safety:{rec.kind}", rec.detail)
+            self.tw.event(rec.t_s, rec.kind if rec.kind.startswith("lifecycle:") else f"safety:{rec.kind}",
+                          rec.detail)
         elif isinstance(rec, TrialEnd):
             note = self.notes.pop(rec.index, rec.notes)
             if note:

@@ -135,11 +135,25 @@ def test_torque_law_in_swing_returns_to_the_neutral_pose_by_eq1():
     law, _, gait, _ = make(TorqueLaw)
     gait.in_stance = False
     d = law.demand(tick(wrist_deg=-30.0, ankle_deg=10.0, tau_f=(1.0, 2.0, 3.0), haptics=True))
-    assert d.drum_cmd_deg == pytest.approx((0.11, 0.22, 0.33))  # drums at neutral plus the cable compensation
-    assert d.drums_ramp_from_hold
+    # the Eq. 1 target: drums at neutral plus the cable compensation (0.11, 0.22, 0.33)°, approached in
+    # first order (τ = 20 ms): one tick from 0° covers dt/τ = 1/20 of the way
+    assert d.drum_cmd_deg == pytest.approx((0.11 / 20, 0.22 / 20, 0.33 / 20))
+    assert not d.drums_ramp_from_hold  # the law shapes (and ramps) its drum command itself
     assert d.digit_desired_deg == pytest.approx(DIGIT0, abs=1e-9)
     assert d.ankle_torque_desired_nm == 0.0 and d.digit_torque_desired_nm == (0.0, 0.0, 0.0)
     assert d.wrist_torque_nm == pytest.approx(0.6)  # the virtual spring stays on in swing
+    drum = (0.0, 0.0, 0.0)
+    for _ in range(200):  # 200 ms: 10 time constants
+        drum = law.demand(tick(tau_f=(1.0, 2.0, 3.0), drum_prev=drum)).drum_cmd_deg
+    assert drum == pytest.approx((0.11, 0.22, 0.33), abs=1e-4)  # 0.95^200 of the way left
+
+
+def test_torque_law_swing_return_from_far_stays_below_the_drum_velocity_limit():
+    law, _, gait, _ = make(TorqueLaw)
+    gait.in_stance = False
+    step_max = 0.5 * DEV.motor_velocity_max_deg_s * DEV.dt_s  # half the drum limit: 1.2° per tick
+    d = law.demand(tick(drum_prev=(-60.0, 60.0, 30.0)))
+    assert d.drum_cmd_deg == pytest.approx((-60.0 + step_max, 60.0 - step_max, 30.0 - step_max))
 
 
 # ---------------------------------------------------------------- benchtop tests (Sec. IV)

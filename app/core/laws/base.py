@@ -32,7 +32,7 @@ class LawInput:
 
     def __init__(self, t_s: float, sample: SensorSample, ankle_deg: float, phase_pct: float, ramp: float,
                  digit_torque_filtered_nm: Triple, drum_prev_deg: Triple, reference: float, haptics_on: bool,
-                 learning_on: bool) -> None:
+                 learning_on: bool, drum_hold_deg: Triple = (0.0, 0.0, 0.0)) -> None:
         self.t_s = t_s
         """Time of the sample."""
         self.sample = sample
@@ -53,6 +53,9 @@ class LawInput:
         """Haptic feedback at the wrist (Eq. 2, Eq. 5) switched on."""
         self.learning_on = learning_on
         """Iterative learning (Eq. 1) switched on and the controller running (not ramping)."""
+        self.drum_hold_deg = drum_hold_deg
+        """The drums' pose held at the start of the ramp in (within the drum range): where a law that
+        shapes its own drum command (`drums_ramp_from_hold` False) ramps its position target from."""
 
 
 class Demand:

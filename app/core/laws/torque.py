@@ -24,6 +24,13 @@ from app.core.torque_control import (
     wrist_torque_eq5,
 )
 
+SWING_RETURN_TAU_S = 0.02
+"""Time constant of the drums' return to the neutral pose in swing (first order: 95 % in 60 ms, well
+inside a ~0.45 s swing)."""
+SHAPED_VELOCITY_FRACTION = 0.5
+"""The torque law's own drum velocity bound, as a fraction of the drum velocity limit: the swing return
+and Eq. 4 stay below the safety layer's rate limit, which then only catches faults."""
+
 
 def anti_windup_drum_bounds(device: DeviceParams, gains: Gains, fit: Fit) -> tuple[Triple, Triple]:
     """(lowest, highest) drum command of each digit under Eq. 4: the drum poses of the ankle range's two
@@ -61,11 +68,19 @@ class TorqueLaw(ControlLaw):
         self.drum_per_digit = device.drum_per_digit
         self.digit0_deg: Triple = ankle_to_digits(0.0, fit, device)
         self.drum_lo_deg, self.drum_hi_deg = anti_windup_drum_bounds(device, gains, fit)
+        self.shaped_step_deg = SHAPED_VELOCITY_FRACTION * device.motor_velocity_max_deg_s * device.dt_s
+        """The law's largest drum step per tick (stance: Eq. 4's velocity bound; swing: the return's)."""
+        self.swing_gain = device.dt_s / SWING_RETURN_TAU_S if device.dt_s < SWING_RETURN_TAU_S else 1.0
 
     def demand(self, x: LawInput) -> Demand:
         """Stance: Eq. 3 τ_ankle_des = k_s·θ_ankle + k_a·θ_wrist (ramped, within the device's limits),
         then Eq. 4 θ̇_pm = k_p·(τ_digit_des − τ_digit) per digit. Swing: Eq. 1 to the neutral pose.
-        Wrist (with haptics): Eq. 5 τ_wrist = −k_w·θ_wrist."""
+        Wrist (with haptics): Eq. 5 τ_wrist = −k_w·θ_wrist.
+
+        The stance/swing transition is shaped, not left to the safety layer's rate limit: Eq. 4's drum
+        velocity is bounded at `SHAPED_VELOCITY_FRACTION` of the drum limit, and in swing the drums
+        approach the Eq. 1 neutral-pose command (ramped from the held pose) in first order with time
+        constant `SWING_RETURN_TAU_S`, within the same velocity bound."""
         s = x.sample
         wrist_deg = s.wrist_angle_deg
         if self.gait.in_stance:
@@ -75,13 +90,31 @@ class TorqueLaw(ControlLaw):
             self.safety.note_clamp(x.t_s, "ankle_torque_sat", tau_des_nm != raw_nm,
                                    "ankle torque command at device limit")
             digit_tau_des_nm = digit_torques_from_ankle(tau_des_nm)
-            drum_velocity_deg_s = motor_velocity_eq4(self.k_p_deg_s_per_nm, digit_tau_des_nm, s.digit_torque_nm)
+            v_deg_s = motor_velocity_eq4(self.k_p_deg_s_per_nm, digit_tau_des_nm, s.digit_torque_nm)
+            v_max_deg_s = self.shaped_step_deg / self.dt_s
+            drum_velocity_deg_s = (_bounded(v_deg_s[0], v_max_deg_s), _bounded(v_deg_s[1], v_max_deg_s),
+                                   _bounded(v_deg_s[2], v_max_deg_s))
             drum_deg = integrate_drums_eq4(x.drum_prev_deg, drum_velocity_deg_s, self.dt_s,
                                            self.drum_lo_deg, self.drum_hi_deg)
             wrist_nm = wrist_torque_eq5(self.k_w_nm_per_deg, wrist_deg) if x.haptics_on else 0.0
             return Demand(drum_deg, False, wrist_nm, NAN, tau_des_nm, NAN3, digit_tau_des_nm)
         digit0_deg = self.digit0_deg
-        drum_deg = motor_command_eq1(digit0_deg, digit0_deg, self.drum_per_digit, self.k_c_deg_per_nm,
-                                     x.digit_torque_filtered_nm, ZERO3)
+        target_deg = motor_command_eq1(digit0_deg, digit0_deg, self.drum_per_digit, self.k_c_deg_per_nm,
+                                       x.digit_torque_filtered_nm, ZERO3)
+        ramp = x.ramp
+        if ramp < 1.0:  # the soft ramp, from the held pose (the law shapes its drums itself: no blend after)
+            hold_deg = x.drum_hold_deg
+            target_deg = (hold_deg[0] + ramp * (target_deg[0] - hold_deg[0]),
+                          hold_deg[1] + ramp * (target_deg[1] - hold_deg[1]),
+                          hold_deg[2] + ramp * (target_deg[2] - hold_deg[2]))
+        prev_deg, a, step = x.drum_prev_deg, self.swing_gain, self.shaped_step_deg
+        drum_deg = (prev_deg[0] + _bounded(a * (target_deg[0] - prev_deg[0]), step),
+                    prev_deg[1] + _bounded(a * (target_deg[1] - prev_deg[1]), step),
+                    prev_deg[2] + _bounded(a * (target_deg[2] - prev_deg[2]), step))
         wrist_nm = wrist_torque_eq5(self.k_w_nm_per_deg, wrist_deg) if x.haptics_on else 0.0
-        return Demand(drum_deg, True, wrist_nm, NAN, 0.0, digit0_deg, ZERO3)
+        return Demand(drum_deg, False, wrist_nm, NAN, 0.0, digit0_deg, ZERO3)
+
+
+def _bounded(v: float, bound: float) -> float:
+    """`v` within ±`bound` (a NaN stays NaN: the safety layer holds the drum then)."""
+    return bound if v > bound else (-bound if v < -bound else v)
