@@ -20,11 +20,13 @@ Channels (all created by the client):
   under PIPE_BUF (atomic: a killed process never leaves half a message); a full pipe parks the
   message in a backlog instead of blocking the loop. `LINK[REC_SENT]` counts messages emitted.
   TrialStart/TrialEnd travel without their spec (the client has it) to stay small;
+- the GUI's death: the kernel sends `GUI_DEATH_SIGNAL` as the GUI's exit reaches it (PR_SET_PDEATHSIG);
+  the handler E-STOPs the trial (wrist torque 0, prosthesis held from the next tick) and the process
+  exits; no polling (bench/gui_death.py measures kill → first safe row);
 - heartbeats: the loop stamps `LINK[CTRL_BEAT]` (time.monotonic) every 10 ticks and, at the same
-  time, checks the GUI: if its parent pid changed (the GUI died) or `LINK[GUI_BEAT]` is older than
-  `heartbeat_timeout_s` (the GUI hangs), the trial is interrupted with an E-STOP — wrist torque 0 and
-  the prosthesis held from the next tick, i.e. ≤ 10 ticks + 1 after the GUI died — and the process
-  exits. (The soft ramp out would take `Gains.ramp_s` = 0.5 s, too slow for the 50 ms requirement.)
+  time, checks the GUI: if its parent pid changed (the GUI died: the fallback where the signal cannot
+  be armed) or `LINK[GUI_BEAT]` is older than `heartbeat_timeout_s` (the GUI hangs), the same E-STOP.
+  (The soft ramp out would take `Gains.ramp_s` = 0.5 s: too slow.)
 
 SIGINT is ignored (Ctrl+C in a terminal reaches the whole process group; the GUI decides); SIGTERM
 (e.g. the GUI exiting without closing the link) E-STOPs the running trial and exits.
@@ -52,6 +54,7 @@ from app.core.params import DeviceParams
 from app.core.vocabulary import TrialStatus
 from app.runtime.clock import VirtualClock
 from app.runtime.control.api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
+from app.runtime.control.lifeline import GUI_DEATH_SIGNAL, arm_parent_death_signal, save_trace
 from app.runtime.control.realtime import (
     CoreKeeper,
     PriorityResult,
@@ -234,6 +237,17 @@ class ControlProcess:
         self.exit_code = EXIT_GUI_LOST
         print(f"teleop control: {why}; holding the safe state and exiting", file=sys.stderr)
 
+    def on_gui_death(self, signum, frame) -> None:  # noqa: ARG002
+        """The kernel's parent-death signal (`arm_parent_death_signal`): the GUI process died, E-STOP now.
+        Also sent when only the GUI thread that spawned us exits: `getppid` unchanged, nothing happens."""
+        if os.getppid() == self.gui_pid or self.gui_lost is not None:
+            return
+        why = "the GUI process died (kernel parent-death signal)"
+        if self.stop is not None:
+            self.stop.interrupt(why)
+            self.stop.emergency_stop(why)
+        self._gui_gone(why)
+
     def on_sigterm(self, signum, frame) -> None:  # noqa: ARG002
         why = f"the control process was terminated ({signal.Signals(signum).name})"
         if self.stop is not None:
@@ -289,7 +303,7 @@ class ControlProcess:
             self.stop = None
             self.link[STATE] = IDLE
             if trace_dir and getattr(self.rt, "trace", None) is not None:
-                _save_trace(self.rt.trace, os.path.join(trace_dir, f"tick_trace_{cmd.index}.npz"))
+                save_trace(self.rt.trace, os.path.join(trace_dir, f"tick_trace_{cmd.index}.npz"))
                 self.rt.trace = None
 
     def take_commands(self) -> None:
@@ -360,14 +374,6 @@ class _LoopClock:
         return late
 
 
-def _save_trace(trace: TickTrace, path: str) -> None:
-    import numpy as np
-
-    n = trace.n
-    np.savez(path, entry_early_s=np.frombuffer(trace.entry_early, dtype=float)[:n].copy(),
-             wake_late_s=np.frombuffer(trace.wake_late, dtype=float)[:n].copy())
-
-
 def make_backend(config: ControlConfig, device: DeviceParams):
     """The rig named by `config.backend` (app.devices.factory)."""
     from app.devices.factory import make_backend as make
@@ -385,6 +391,8 @@ def control_main(config: ControlConfig, device: DeviceParams | None, commands, r
     proc = ControlProcess(config, device, commands, records_fd, ring_name, link, gui_pid)
     for sig in (signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1, signal.SIGUSR2):
         signal.signal(sig, proc.on_sigterm)  # never killed mid-trial without the safe state
+    signal.signal(GUI_DEATH_SIGNAL, proc.on_gui_death)
+    arm_parent_death_signal()  # then check: the GUI may have died before the signal was armed
     if os.getppid() != gui_pid:
         proc._gui_gone("the GUI process died before the control process started")  # noqa: SLF001
     code = proc.run()
