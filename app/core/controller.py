@@ -162,7 +162,7 @@ class Controller:
 
     @property
     def finished(self) -> bool:
-        return self.state in (STOPPED, SAFE)
+        return self.state == SAFE or (self.state == STOPPED and self._prev_wrist == 0.0)
 
     # ---------------------------------------------------------------- the tick
     def step(self, t_s: float, s: SensorSample) -> ControlOutput:
@@ -229,7 +229,6 @@ class Controller:
             if r <= 0.0:
                 r = 0.0
                 self.state = STOPPED
-                self._prev_wrist = 0.0
             self.ramp = r
         else:
             self.ramp = 1.0
@@ -255,8 +254,12 @@ class Controller:
             self.ilc_on, self.haptics_on, False, self.ramp)
 
     def _hold_command(self, t_s: float, s: SensorSample | None, hs: bool = False) -> ControlOutput:
-        """The safe/passive hold: wrist torque 0, drums where they were last commanded."""
-        self._prev_wrist = 0.0
+        """The safe/passive hold: wrist torque 0 (in the safe state at once; after a ramp out or before a
+        start down at its rate limit, if the ramp left any), drums where they were last commanded."""
+        wrist_nm = 0.0
+        if self.state != SAFE and s is not None and self._prev_wrist != 0.0:
+            wrist_nm = self.safety.limit_wrist(t_s, 0.0, self._prev_wrist)
+        self._prev_wrist = wrist_nm
         drum_deg = self._prev_motor
         if s is not None:
             ankle_deg = digits_to_ankle(s.digit_angle_deg, self.device)
@@ -265,6 +268,6 @@ class Controller:
             ankle_deg = ankle_torque_nm = NAN
         gait = self.gait
         return ControlOutput(
-            t_s, RigCommand(0.0, drum_deg, not self._estopped), NAN, NAN, ankle_deg, ankle_torque_nm, NAN3, NAN3,
+            t_s, RigCommand(wrist_nm, drum_deg, not self._estopped), NAN, NAN, ankle_deg, ankle_torque_nm, NAN3, NAN3,
             gait.gait_pct(t_s), gait.stance_pct(t_s), gait.in_stance, hs,
             self.ilc_on, self.haptics_on, True, 0.0)
