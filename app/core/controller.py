@@ -35,6 +35,9 @@ from app.core.samples import ControlOutput, RigCommand, SafetyEvent, SensorSampl
 from app.core.vocabulary import BENCHTOP_MODES, WALKING_MODES, Mode
 
 IDLE, RAMP_IN, RUNNING, RAMP_OUT, STOPPED, SAFE = "idle", "ramp_in", "running", "ramp_out", "stopped", "safe"
+RAMP_IN_EVENT, RAMP_OUT_EVENT = "lifecycle:ramp_in", "lifecycle:ramp_out"
+"""The ramps' events: the trial's lifecycle, recorded as their own kind (docs/recording_format.md), not
+safety events."""
 MODES: tuple[Mode, ...] = WALKING_MODES
 ALL_MODES: tuple[Mode, ...] = WALKING_MODES + BENCHTOP_MODES
 
@@ -93,7 +96,8 @@ class Controller:
         """The drums' pose at the start of the ramp in, captured from the first sample (`_hold`)."""
         self._prev_motor: Triple = ZERO3
         self._have_prev_motor = False
-        """The last drum command (`_prev_motor`), set from the first sample before any command."""
+        """The last drum command (`_prev_motor`), set from the first sample before any command (within
+        the drum range: the first command never lies outside it)."""
         self._prev_wrist = 0.0
         self._tau_f: Triple = ZERO3
         """The digit torques through a 40 Hz low-pass (the cable compensation of Eq. 1, Eq. 2's ankle torque)."""
@@ -133,14 +137,14 @@ class Controller:
         self.state = RAMP_IN
         self._ramp_t0 = t_s
         self._have_hold = False  # captured from the next sample
-        self.safety.report(t_s, "ramp_in", f"ramping in over {self.gains.ramp_s:g} s")
+        self.safety.report(t_s, RAMP_IN_EVENT, f"ramping in over {self.gains.ramp_s:g} s")
 
     def stop(self, t_s: float, reason: str = "stop") -> None:
         """Soft ramp out to the passive hold (end of trial, abort)."""
         if self.state in (RAMP_IN, RUNNING):
             self.state = RAMP_OUT
             self._ramp_t0 = t_s - (1.0 - self.ramp) * self.gains.ramp_s
-            self.safety.report(t_s, "ramp_out", reason)
+            self.safety.report(t_s, RAMP_OUT_EVENT, reason)
 
     def estop(self, t_s: float, reason: str = "E-STOP pressed") -> None:
         """Safe state from the very next command (and this tick's, if called before `step`)."""
@@ -158,7 +162,7 @@ class Controller:
 
     @property
     def finished(self) -> bool:
-        return self.state in (STOPPED, SAFE)
+        return self.state == SAFE or (self.state == STOPPED and self._prev_wrist == 0.0)
 
     # ---------------------------------------------------------------- the tick
     def step(self, t_s: float, s: SensorSample) -> ControlOutput:
@@ -168,7 +172,7 @@ class Controller:
             fault = safety.check_lateness(self._late_s)
             self._late_s = 0.0
         if not self._have_prev_motor:
-            self._prev_motor = s.motor_angle_deg if fault is None else ZERO3
+            self._prev_motor = safety.within_range(s.motor_angle_deg) if fault is None else ZERO3
             self._have_prev_motor = True
         if fault is not None:
             if self.state != SAFE:
@@ -195,8 +199,9 @@ class Controller:
         if state in (IDLE, STOPPED, SAFE):
             return self._hold_command(t_s, s, hs)
         if not self._have_hold:
-            self._hold = s.motor_angle_deg
+            self._hold = self.safety.within_range(s.motor_angle_deg)
             self._have_hold = True
+            self._input.drum_hold_deg = self._hold
         ramp = 1.0 if state == RUNNING else self._update_ramp(t_s)
         if self.state == STOPPED:
             return self._hold_command(t_s, s, hs)
@@ -224,7 +229,6 @@ class Controller:
             if r <= 0.0:
                 r = 0.0
                 self.state = STOPPED
-                self._prev_wrist = 0.0
             self.ramp = r
         else:
             self.ramp = 1.0
@@ -250,8 +254,12 @@ class Controller:
             self.ilc_on, self.haptics_on, False, self.ramp)
 
     def _hold_command(self, t_s: float, s: SensorSample | None, hs: bool = False) -> ControlOutput:
-        """The safe/passive hold: wrist torque 0, drums where they were last commanded."""
-        self._prev_wrist = 0.0
+        """The safe/passive hold: wrist torque 0 (in the safe state at once; after a ramp out or before a
+        start down at its rate limit, if the ramp left any), drums where they were last commanded."""
+        wrist_nm = 0.0
+        if self.state != SAFE and s is not None and self._prev_wrist != 0.0:
+            wrist_nm = self.safety.limit_wrist(t_s, 0.0, self._prev_wrist)
+        self._prev_wrist = wrist_nm
         drum_deg = self._prev_motor
         if s is not None:
             ankle_deg = digits_to_ankle(s.digit_angle_deg, self.device)
@@ -260,6 +268,6 @@ class Controller:
             ankle_deg = ankle_torque_nm = NAN
         gait = self.gait
         return ControlOutput(
-            t_s, RigCommand(0.0, drum_deg, not self._estopped), NAN, NAN, ankle_deg, ankle_torque_nm, NAN3, NAN3,
+            t_s, RigCommand(wrist_nm, drum_deg, not self._estopped), NAN, NAN, ankle_deg, ankle_torque_nm, NAN3, NAN3,
             gait.gait_pct(t_s), gait.stance_pct(t_s), gait.in_stance, hs,
             self.ilc_on, self.haptics_on, True, 0.0)
