@@ -7,9 +7,12 @@ trial runs). A red banner appears when the control process stops answering.
 
 from __future__ import annotations
 
+import contextlib
+
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QCloseEvent
 from PySide6.QtWidgets import (
+    QApplication,
     QHBoxLayout,
     QLabel,
     QMainWindow,
@@ -21,7 +24,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.ui import dialogs, theme
-from app.ui.keys import EscapeFilter, add_shortcuts
+from app.ui.keys import EscapeFilter, NotesFocus, add_shortcuts
 from app.ui.live_plots import LivePlots
 from app.ui.runner import SessionRunner
 from app.ui.session_tree import SessionTree
@@ -49,7 +52,8 @@ class ExperimenterWindow(QMainWindow):
         self.tree = SessionTree(r.model, r.select)
         self.notes_label = QLabel("Notes (saved with the next trial)")
         self.notes = QPlainTextEdit()
-        self.notes.setPlaceholderText("anything worth keeping about this trial — saved in its recording")
+        self.notes.setPlaceholderText("click here to type notes about this trial — saved in its recording; "
+                                      "Tab or a click elsewhere gives the keys back")
         self.notes.setMaximumHeight(110)
         self.notes.textChanged.connect(lambda: r.set_notes(self.notes.toPlainText()))
         left = QWidget()
@@ -85,6 +89,10 @@ class ExperimenterWindow(QMainWindow):
             bar.addWidget(b)
             self.buttons[name] = b
         bar.addStretch(1)
+        self.keys_cue = QLabel("")
+        self.keys_cue.setWordWrap(True)
+        self.keys_cue.setMaximumWidth(420)
+        bar.addWidget(self.keys_cue)
         self.estop_button = QPushButton("E-STOP  [Esc]")
         self.estop_button.setStyleSheet(theme.ESTOP_STYLE)
         self.estop_button.setToolTip("emergency stop: the rig goes to its safe state within one tick (Esc)")
@@ -100,6 +108,11 @@ class ExperimenterWindow(QMainWindow):
         v.addLayout(bar)
         self.setCentralWidget(central)
         self.resize(1760, 990)
+        self.notes_focus = NotesFocus(self.notes, central, self)
+        self.notes_focus.install()
+        central.setFocus()
+        QApplication.instance().focusChanged.connect(self._focus_changed)
+        self._focus_changed()
 
         actions = {"start": self.on_start, "abort": self.on_abort, "skip": r.skip, "repeat": r.repeat,
                    "quit": self.on_quit}
@@ -121,6 +134,7 @@ class ExperimenterWindow(QMainWindow):
         r.frame_done.connect(self._frame)
         r.finished.connect(self._finished)
         self._frames = 0
+        self._filters_removed = False
         self.refresh()
 
     # ---- actions ---------------------------------------------------------------------------------
@@ -137,6 +151,7 @@ class ExperimenterWindow(QMainWindow):
             r.abort(reason)
 
     def on_estop(self) -> None:
+        self.notes_focus.give_back()
         self.runner.estop()
         self.statusBar().showMessage("E-STOP sent", 15000)
 
@@ -151,9 +166,18 @@ class ExperimenterWindow(QMainWindow):
                 return
         r.request_quit()
 
+    def _focus_changed(self, *_args) -> None:
+        if self.notes_focus.typing:
+            self.keys_cue.setText("⌨ <b>typing into Notes</b> — Tab or a click elsewhere gives the keys back "
+                                  "(Esc is still E-STOP)")
+            self.keys_cue.setStyleSheet("QLabel { color: #e65100; }")
+        else:
+            self.keys_cue.setText("⌨ keys: Space start · A abort · S skip · R repeat · Esc E-STOP")
+            self.keys_cue.setStyleSheet("QLabel { color: #2e7d32; }")
+
     def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 (Qt's name)
         if self.runner.closed:
-            self.escape.remove()
+            self._remove_filters()
             event.accept()
             return
         event.ignore()
@@ -199,4 +223,13 @@ class ExperimenterWindow(QMainWindow):
 
     def _finished(self, code: int) -> None:  # noqa: ARG002
         self.refresh()
+        self._remove_filters()
+
+    def _remove_filters(self) -> None:
+        if self._filters_removed:
+            return
+        self._filters_removed = True
         self.escape.remove()
+        self.notes_focus.remove()
+        with contextlib.suppress(RuntimeError, TypeError):
+            QApplication.instance().focusChanged.disconnect(self._focus_changed)

@@ -7,7 +7,9 @@ registers itself (`EscapeFilter.during(dialog.reject)`) to be closed by the same
 
 The other keys (Space/Enter start, A abort, S skip, R repeat, Ctrl+Q quit) are application
 shortcuts of the experimenter window; a text field with the focus keeps its letters (Qt gives a
-focused editor the keys it types), and a modal dialog blocks them.
+focused editor the keys it types), and a modal dialog blocks them. So the window keeps the focus on
+a "keys home" widget that types nothing, and the notes field takes it only when clicked
+(`NotesFocus`): Tab, Esc (which is also the E-STOP) or a click anywhere else gives it back.
 """
 
 from __future__ import annotations
@@ -80,6 +82,49 @@ class EscapeFilter(QObject):
         finally:
             with contextlib.suppress(ValueError):
                 active.extras.remove(extra)
+
+
+class NotesFocus(QObject):
+    """The notes field has the keys only between a click into it and Tab, Esc or a click elsewhere.
+
+    `notes` gets `Qt.ClickFocus` (never the focus when the window opens or on Tab), Tab leaves it
+    (`setTabChangesFocus`), and this application event filter moves the focus back to `home` on a
+    mouse press outside the field (the tree and the buttons never take the focus themselves)."""
+
+    def __init__(self, notes, home: QWidget, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self.notes = notes
+        self.home = home
+        notes.setFocusPolicy(Qt.FocusPolicy.ClickFocus)
+        notes.setTabChangesFocus(True)
+        home.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+
+    def install(self) -> None:
+        app = QApplication.instance()
+        if app is not None:
+            app.installEventFilter(self)
+
+    def remove(self) -> None:
+        app = QApplication.instance()
+        if app is not None:
+            app.removeEventFilter(self)
+
+    @property
+    def typing(self) -> bool:
+        """True while the keys go into the notes field."""
+        return self.notes.hasFocus()
+
+    def give_back(self) -> None:
+        """The session keys work again (the field keeps its text)."""
+        if self.home.window().isActiveWindow() or self.notes.hasFocus():
+            self.home.setFocus(Qt.FocusReason.OtherFocusReason)
+
+    def eventFilter(self, obj: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt's name)
+        notes = self.notes
+        if (event.type() == QEvent.Type.MouseButtonPress and notes.hasFocus() and isinstance(obj, QWidget)
+                and obj is not notes and not notes.isAncestorOf(obj)):
+            self.home.setFocus(Qt.FocusReason.MouseFocusReason)
+        return False
 
 
 def add_shortcuts(window: QWidget, actions: dict[str, Callable[[], object]]) -> list[QShortcut]:

@@ -120,6 +120,8 @@ def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = 
     if show:
         exp.show()
         place_participant(part, session.setup.screen)
+        exp.raise_()
+        exp.activateWindow()  # the keys go to the experimenter's window, not the participant's
     return Gui(runner, exp, part)
 
 

@@ -47,15 +47,16 @@ def open_gui(qtbot, tmp_path):
         if link is None:
             link = InProcessControl(ControlConfig(seed=session.seed, fit=session.fit, speed=speed))
         gui = build_gui(session, link, autostart=autostart, autostart_gap_ms=10)
-        qtbot.addWidget(gui.experimenter)
         made.append(gui)
         gui.runner.begin()
         gui.experimenter.activateWindow()
         return gui
 
     yield _open
-    for gui in made:
+    for gui in made:  # finished first: closing a window while a trial runs would ask (a modal dialog)
         gui.runner.finish()
-        gui.experimenter.escape.remove()
+        gui.experimenter.close()
         gui.participant.allow_close = True
         gui.participant.close()
+        gui.experimenter.deleteLater()
+        gui.participant.deleteLater()
