@@ -104,6 +104,7 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
     status, reason = TrialStatus.COMPLETED, ""
     late_ticks = 0
     stopping = False
+    estopped = False
     k = 0
     t = 0.0
     while True:
@@ -124,6 +125,9 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
         elif k == ramp_out_at and not stopping:
             stopping = True
             ctrl.stop(t, "end of trial")
+        elif stop.estop and not estopped:  # E-STOP during a ramp out (after an abort): safe state now
+            ctrl.estop(t, "E-STOP pressed during the ramp out")
+        estopped = stop.estop
         if k == ilc_tick:
             ctrl.set_ilc(True)
             record(IlcOn(index, t))

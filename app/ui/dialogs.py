@@ -1,8 +1,8 @@
-"""Small modal questions: the abort reason (required) and the quit confirmation.
+"""Small modal questions: the abort reason, the quit and re-arm confirmations.
 
-Both keep Esc as E-STOP (the application-wide rule, see `keys.py`): Esc inside them sends the
-E-STOP and closes them; otherwise they are cancelled with their Cancel button. Tests replace these functions
-(`monkeypatch.setattr(dialogs, "ask_abort_reason", ...)`), so callers use them through the module.
+All keep Esc as E-STOP (the application-wide rule, see `keys.py`): Esc inside them sends the
+E-STOP and closes them. The abort dialog opens after the abort was sent (the trial is already
+ramping out); its reason is attached to the trial afterwards.
 """
 
 from __future__ import annotations
@@ -35,16 +35,18 @@ class AbortReasonDialog(QDialog):
         self.setWindowTitle("Abort trial")
         self.estopped = False
         v = QVBoxLayout(self)
-        v.addWidget(QLabel(f"Why is <b>{trial}</b> aborted? The reason is saved with the trial.\n"))
+        v.addWidget(QLabel(f"<b>{trial}</b> is being stopped (the ramp out started when you pressed Abort).<br>"
+                           "Why was it aborted? The reason is saved with the trial."))
         self.reason = QComboBox()
         self.reason.setEditable(True)
         self.reason.addItems(["", *COMMON_REASONS])
         self.reason.setCurrentIndex(0)
         self.reason.lineEdit().setPlaceholderText("type or pick a reason (required)")
         v.addWidget(self.reason)
-        v.addWidget(QLabel("The trial keeps running until you press Abort trial. Esc = E-STOP."))
-        self.buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Cancel)
-        self.ok = self.buttons.addButton("Abort trial", QDialogButtonBox.ButtonRole.AcceptRole)
+        v.addWidget(QLabel("Esc = E-STOP."))
+        self.buttons = QDialogButtonBox()
+        self.ok = self.buttons.addButton("Save reason", QDialogButtonBox.ButtonRole.AcceptRole)
+        self.no_reason = self.buttons.addButton("No reason", QDialogButtonBox.ButtonRole.RejectRole)
         self.buttons.accepted.connect(self.accept)
         self.buttons.rejected.connect(self.reject)
         v.addWidget(self.buttons)
@@ -67,6 +69,7 @@ def ask_abort_reason(parent: QWidget | None, trial: str) -> str | None:
     dialog = AbortReasonDialog(parent, trial)
     with EscapeFilter.during(dialog.reject):
         ok = dialog.exec() == QDialog.DialogCode.Accepted
+    _back_to(parent)
     return dialog.text() if ok else None
 
 
@@ -79,7 +82,29 @@ def confirm_quit(parent: QWidget | None, trial: str) -> bool:
     quit_button = box.addButton("Abort trial and quit", QMessageBox.ButtonRole.DestructiveRole)
     with EscapeFilter.during(box.reject):
         box.exec()
+    _back_to(parent)
     return box.clickedButton() is quit_button
+
+
+def confirm_rearm(parent: QWidget | None, why: str) -> bool:
+    """After an E-STOP: re-arm only on an explicit click (Cancel is the default button)."""
+    box = QMessageBox(QMessageBox.Icon.Warning, "Re-arm after the E-STOP",
+                      f"The E-STOP holds ({why}).\n\nIs the participant safe and the rig clear? Re-arming "
+                      "lets Space start the next trial (after its countdown).",
+                      QMessageBox.StandardButton.Cancel, parent)
+    rearm = box.addButton("Re-arm", QMessageBox.ButtonRole.AcceptRole)
+    box.setDefaultButton(QMessageBox.StandardButton.Cancel)
+    with EscapeFilter.during(box.reject):
+        box.exec()
+    _back_to(parent)
+    return box.clickedButton() is rearm
+
+
+def _back_to(parent: QWidget | None) -> None:
+    """The session keys go to the experimenter's window again once a dialog closed (not every window
+    manager gives the focus back to the dialog's parent)."""
+    if parent is not None:
+        parent.window().activateWindow()
 
 
 def show_problems(parent: QWidget | None, title: str, text: str) -> None:

@@ -1,8 +1,9 @@
 """The experimenter's window: the session tree, the commands, live plots, status and notes.
 
-Keys (also on the buttons): Space/Enter start the selected trial, A abort (asks for the reason),
-S skip, R repeat, Esc E-STOP (always, anywhere in the application), Ctrl+Q quit (asks first when a
-trial runs). A red banner appears when the control process stops answering.
+Keys (also on the buttons): Space/Enter start the selected trial (after a 3-2-1 countdown), A abort
+(at once; asks for the reason afterwards), S skip, R repeat, Esc E-STOP (always, anywhere in the
+application; it latches until Ctrl+E re-arms, after a confirmation), Ctrl+Q quit (asks first when a
+trial runs). A red banner appears when the control process stops answering or the E-STOP holds.
 """
 
 from __future__ import annotations
@@ -45,6 +46,14 @@ class ExperimenterWindow(QMainWindow):
         self.banner.setStyleSheet(theme.BANNER_STYLE)
         self.banner.setWordWrap(True)
         self.banner.hide()
+        self.estop_banner = QLabel("E-STOP — the rig holds its safe state; no trial starts until you re-arm "
+                                   "(check the participant and the rig, then Re-arm… / Ctrl+E)")
+        self.estop_banner.setStyleSheet(theme.BANNER_STYLE)
+        self.estop_banner.setWordWrap(True)
+        self.estop_banner.hide()
+        self.countdown_label = QLabel("")
+        self.countdown_label.setStyleSheet(theme.COUNTDOWN_STYLE)
+        self.countdown_label.hide()
         self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · "
                              f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
@@ -81,6 +90,8 @@ class ExperimenterWindow(QMainWindow):
                                 ("abort", "■ Abort…  [A]", "abort the running trial; asks for the reason (A)"),
                                 ("skip", "Skip  [S]", "skip the selected trial (S)"),
                                 ("repeat", "↻ Repeat  [R]", "select the last trial again to re-run it (R)"),
+                                ("rearm", "Re-arm…  [Ctrl+E]", "after an E-STOP: confirm that trials may start "
+                                 "again (Ctrl+E)"),
                                 ("quit", "Quit  [Ctrl+Q]", "end the session and close the file (Ctrl+Q)")):
             b = QPushButton(text)
             b.setToolTip(tip)
@@ -103,6 +114,8 @@ class ExperimenterWindow(QMainWindow):
         central = QWidget()
         v = QVBoxLayout(central)
         v.addWidget(self.banner)
+        v.addWidget(self.estop_banner)
+        v.addWidget(self.countdown_label)
         v.addWidget(self.header)
         v.addWidget(split, 1)
         v.addLayout(bar)
@@ -115,7 +128,7 @@ class ExperimenterWindow(QMainWindow):
         self._focus_changed()
 
         actions = {"start": self.on_start, "abort": self.on_abort, "skip": r.skip, "repeat": r.repeat,
-                   "quit": self.on_quit}
+                   "rearm": self.on_rearm, "quit": self.on_quit}
         for name, fn in actions.items():
             self.buttons[name].clicked.connect(fn)
         self.estop_button.clicked.connect(self.on_estop)
@@ -133,6 +146,8 @@ class ExperimenterWindow(QMainWindow):
         r.recording_failed.connect(self.show_banner)
         r.frame_done.connect(self._frame)
         r.finished.connect(self._finished)
+        r.countdown.connect(self._countdown)
+        r.latch_changed.connect(self._latch)
         self._frames = 0
         self._filters_removed = False
         self.refresh()
@@ -142,13 +157,19 @@ class ExperimenterWindow(QMainWindow):
         self.runner.start_selected()
 
     def on_abort(self) -> None:
+        """Abort at once (the ramp out starts now), then ask why; a countdown is just cancelled."""
         r = self.runner
-        if not r.running:
+        i = r.abort_now()
+        if i is None:
             return
-        key = r.plan.trials[r.model.running].key
-        reason = dialogs.ask_abort_reason(self, key)
-        if reason and r.running:
-            r.abort(reason)
+        reason = dialogs.ask_abort_reason(self, r.plan.trials[i].key)
+        if reason:
+            r.set_abort_reason(i, reason)
+
+    def on_rearm(self) -> None:
+        r = self.runner
+        if r.latched and dialogs.confirm_rearm(self, r.link.estop_reason or "E-STOP pressed"):
+            r.rearm()
 
     def on_estop(self) -> None:
         self.notes_focus.give_back()
@@ -189,10 +210,12 @@ class ExperimenterWindow(QMainWindow):
         m = r.model
         self.tree.refresh()
         ok = r.link_ok and not r.closed
-        self.buttons["start"].setEnabled(ok and m.can_start)
-        self.buttons["abort"].setEnabled(ok and r.running)
-        self.buttons["skip"].setEnabled(ok and m.can_skip)
-        self.buttons["repeat"].setEnabled(ok and m.can_repeat)
+        self.buttons["start"].setEnabled(ok and r.can_start)
+        self.buttons["abort"].setEnabled(ok and (r.running or r.counting is not None))
+        self.buttons["skip"].setEnabled(ok and r.can_skip)
+        self.buttons["repeat"].setEnabled(ok and r.can_repeat)
+        self.buttons["rearm"].setEnabled(r.latched and not r.closed)
+        self.estop_banner.setVisible(r.latched and not r.closed)
         if m.running is None and m.selected is not None:
             self.buttons["start"].setText(f"▶ Start {m.trials[m.selected].spec.trial}  [Space]")
         else:
@@ -203,7 +226,16 @@ class ExperimenterWindow(QMainWindow):
         self.banner.show()
         self.refresh()
 
+    def _countdown(self, index: int, left: int) -> None:
+        key = self.runner.plan.trials[index].key
+        self.countdown_label.setText(f"{key} starts in {left} …  (A cancels · Esc E-STOP)")
+        self.countdown_label.setVisible(left > 0)
+
+    def _latch(self, latched: bool) -> None:  # noqa: ARG002
+        self.refresh()
+
     def _trial_started(self, index: int) -> None:
+        self.statusBar().clearMessage()  # "E-STOP sent", "skipped …" belong to what came before
         spec = self.runner.plan.trials[index]
         self.plots.configure(spec)
         self.status.add_trial_header(spec.key)

@@ -5,7 +5,7 @@ application-wide event filter sees every key press before any widget does, so Es
 whatever has the focus — the notes field, the participant's window, a dialog. A dialog that is open
 registers itself (`EscapeFilter.during(dialog.reject)`) to be closed by the same key press.
 
-The other keys (Space/Enter start, A abort, S skip, R repeat, Ctrl+Q quit) are application
+The other keys (Space/Enter start, A abort, S skip, R repeat, Ctrl+Q quit, Ctrl+E re-arm after an E-STOP) are application
 shortcuts of the experimenter window; a text field with the focus keeps its letters (Qt gives a
 focused editor the keys it types), and a modal dialog blocks them. So the window keeps the focus on
 a "keys home" widget that types nothing, and the notes field takes it only when clicked
@@ -27,6 +27,7 @@ SHORTCUTS: dict[str, tuple[str, ...]] = {
     "skip": ("S",),
     "repeat": ("R",),
     "quit": ("Ctrl+Q",),
+    "rearm": ("Ctrl+E",),
 }
 """Action name → key sequences (Esc is E-STOP, handled by `EscapeFilter`)."""
 

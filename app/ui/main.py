@@ -83,8 +83,12 @@ def place_participant(window, screen_index: int) -> None:
     window.showFullScreen()
 
 
+COUNTDOWN_S = 3.0
+"""The 3-2-1 before each trial moves (a simulated rig faster than real time counts faster too)."""
+
+
 def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = False,
-              autostart_gap_ms: int = 300, show: bool = True) -> Gui:
+              autostart_gap_ms: int = 300, show: bool = True, countdown_s: float | None = None) -> Gui:
     """Start the link, open the session file, build both windows and wire them (not yet running)."""
     from app.ui.experimenter import ExperimenterWindow
     from app.ui.participant import ParticipantWindow
@@ -100,11 +104,16 @@ def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = 
         link.send(Quit())
         link.close()
         raise
-    runner = SessionRunner(session, link, recorder, autostart=autostart, autostart_gap_ms=autostart_gap_ms)
+    if countdown_s is None:
+        speed = session.setup.speed
+        countdown_s = COUNTDOWN_S / speed if session.setup.backend == "sim" and speed > 1.0 else COUNTDOWN_S
+    runner = SessionRunner(session, link, recorder, autostart=autostart, autostart_gap_ms=autostart_gap_ms,
+                           countdown_s=countdown_s)
     exp = ExperimenterWindow(runner)
     part = ParticipantWindow()
     runner.trial_started.connect(lambda i: part.show_trial(session.plan.trials[i]))
     runner.trial_ended.connect(lambda i, status, reason: part.show_waiting())  # noqa: ARG005
+    runner.countdown.connect(lambda i, left: part.show_countdown(left))  # noqa: ARG005
     runner.rows.connect(part.add_rows)
     runner.participant_frame.connect(part.refresh)
 

@@ -130,8 +130,17 @@ class ParticipantWindow(QWidget):
 
     def show_waiting(self, text: str = "Waiting for the next trial") -> None:
         self.spec = None
+        self.waiting.setFont(theme.font(48))
         self.waiting.setText(text)
         self.stack.setCurrentWidget(self.waiting)
+
+    def show_countdown(self, left: int) -> None:
+        """3, 2, 1 before the trial moves; back to waiting when the start was cancelled (left < 0)."""
+        if left > 0:
+            self.show_waiting(f"Get ready\n\n{left}")
+            self.waiting.setFont(theme.font(theme.PARTICIPANT_COUNTDOWN_PT, bold=True))
+        elif left < 0:
+            self.show_waiting()
 
     def show_trial(self, spec: TrialSpec) -> None:
         if spec.posture == "benchtop" or not np.isfinite(target_curve(spec)[1]).all():

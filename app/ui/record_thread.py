@@ -7,6 +7,10 @@ same order, to the `RecorderSink` `teleop run` uses (h5py releases the GIL betwe
 GUI thread keeps drawing and beating).
 
 A failed write (disk full, file gone) is kept in `error`; the runner shows it and aborts the trial.
+
+`annotate(index, attrs)` sets attributes of trial `index`'s latest recording after the fact (the
+abort reason asked once the ramp out has started, notes typed after the trial): through the open
+trial's writer while it records, else on its finished group, in stream order with everything else.
 """
 
 from __future__ import annotations
@@ -22,11 +26,17 @@ from app.runtime.stream import Record, TrialStart, drop_row
 _STOP = object()
 
 
+class _Annotation:
+    def __init__(self, index: int, attrs: dict[str, str]) -> None:
+        self.index, self.attrs = index, attrs
+
+
 class RecorderThread:
     def __init__(self, sink: RecorderSink) -> None:
         self.sink = sink
         self.error: BaseException | None = None
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._groups: dict[int, str] = {}  # trial index -> HDF5 path of its latest recording
         self._thread = threading.Thread(target=self._run, name="session-recorder", daemon=True)
         self._thread.start()
 
@@ -45,6 +55,9 @@ class RecorderThread:
 
     def rows(self, block: np.ndarray) -> None:
         self._queue.put(block)
+
+    def annotate(self, index: int, attrs: dict[str, str]) -> None:
+        self._queue.put(_Annotation(index, dict(attrs)))
 
     def close(self, timeout_s: float = 60.0) -> None:
         """Write everything queued, then stop the thread."""
@@ -65,9 +78,27 @@ class RecorderThread:
                 if isinstance(item, np.ndarray):
                     for r in item.tolist():
                         row(r)
+                elif isinstance(item, _Annotation):
+                    self._annotate(item)
                 else:
                     sink.record(item)
                     if isinstance(item, TrialStart):
                         row = sink.rows_for(item) or drop_row
+                        if sink.tw is not None:
+                            self._groups[item.index] = sink.tw.group
             except Exception as exc:  # noqa: BLE001 — reported to the GUI, which aborts the trial
                 self.error = exc
+
+    def _annotate(self, item: _Annotation) -> None:
+        group = self._groups.get(item.index)
+        tw = self.sink.tw
+        if tw is not None and tw.group == group:  # still recording: written with its next block
+            tw.add_attrs(item.attrs)
+            return
+        rec = self.sink.recorder
+        if group is None or rec.closed:
+            return
+        g = rec._file()[group]  # noqa: SLF001 - the recorder's open file; a finished group's attributes
+        for name, value in item.attrs.items():
+            g.attrs[name] = value
+        rec._flush()  # noqa: SLF001

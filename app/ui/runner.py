@@ -7,12 +7,16 @@ windows to redraw. A control process that stops
 answering is noticed within a frame of `alive()` turning False: a red banner, and the running trial
 is ended as `interrupted` in the model and in the file.
 
+Before a trial moves, a countdown (`countdown_s`, 3-2-1, shown on both windows) runs; Abort or
+E-STOP during it cancels the start (nothing is recorded). The commands are in `commands.py`.
+
 `autostart` (pilot mode) starts each trial after the previous one completes and finishes the session
 after the last one — or at the first trial that does not complete, as `teleop run` does.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -20,10 +24,13 @@ from PySide6.QtCore import QObject, QTimer, Signal
 
 from app.recording.recorder import SessionRecorder
 from app.recording.sink import RecorderSink
-from app.runtime.control.api import Abort, ControlLink, EStop, Quit, StartTrial
+from app.runtime.control.api import Abort, ControlLink, Quit, StartTrial
+from app.runtime.control.latch import EStopLatch
 from app.runtime.session import now_iso
 from app.runtime.setup import ResolvedSession
 from app.runtime.stream import Record, SessionEnd, SessionStart, TrialEnd
+from app.ui.commands import ABORT_NO_REASON, RunnerCommands
+from app.ui.countdown import Countdown
 from app.ui.live_status import LiveTrial
 from app.ui.record_thread import RecorderThread
 from app.ui.session_model import COMPLETED, INTERRUPTED, SessionModel
@@ -33,7 +40,7 @@ QUIT_REASON = "the experimenter quit the session during the trial"
 LOST_REASON = "control process died"
 
 
-class SessionRunner(QObject):
+class SessionRunner(QObject, RunnerCommands):
     changed = Signal()
     """The model changed (states, selection, what is enabled)."""
     trial_started = Signal(int)
@@ -52,14 +59,21 @@ class SessionRunner(QObject):
     """Redraw the participant's window (alternating with the experimenter's when drawing is slow)."""
     finished = Signal(int)
     """The session file is closed; the exit code."""
+    latch_changed = Signal(bool)
+    """The E-STOP latch was set (True) or re-armed (False)."""
 
     def __init__(self, session: ResolvedSession, link: ControlLink, recorder: SessionRecorder, *,
                  autostart: bool = False, fps: float = 60.0, autostart_gap_ms: int = 300,
-                 parent: QObject | None = None) -> None:
+                 countdown_s: float = 0.0, parent: QObject | None = None) -> None:
         super().__init__(parent)
         self.session = session
         self.plan = session.plan
-        self.link = link
+        self.link = link if isinstance(link, EStopLatch) else EStopLatch(link)
+        self.countdown_s = countdown_s
+        self._countdown = Countdown(countdown_s, self)
+        self.countdown = self._countdown.step
+        self._countdown.go.connect(self._go)
+        self._reasons: dict[int, str] = {}
         self.recorder = recorder
         self.sink = RecorderThread(RecorderSink(recorder))
         self._write_failed = False
@@ -98,6 +112,27 @@ class SessionRunner(QObject):
     @property
     def running(self) -> bool:
         return self.model.running is not None
+
+    @property
+    def counting(self) -> int | None:
+        """The trial whose countdown runs (None: none); `countdown` (the signal) tells each step."""
+        return self._countdown.index
+
+    @property
+    def latched(self) -> bool:
+        return self.link.latched
+
+    @property
+    def can_start(self) -> bool:
+        return self.counting is None and not self.latched and self.model.can_start
+
+    @property
+    def can_skip(self) -> bool:
+        return self.counting is None and self.model.can_skip
+
+    @property
+    def can_repeat(self) -> bool:
+        return self.counting is None and self.model.can_repeat
 
     def frame(self) -> None:
         """One frame: everything the control process sent since the last frame, then a redraw.
@@ -156,6 +191,9 @@ class SessionRunner(QObject):
     def _record(self, rec: Record) -> None:
         if isinstance(rec, TrialEnd):
             note = self.sink.notes.get(rec.index, "")
+            given = self._reasons.pop(rec.index, None)
+            if given is not None and rec.reason == ABORT_NO_REASON:
+                rec = dataclasses.replace(rec, reason=given)
         self.sink.record(rec)
         line = self.live.on_record(rec)
         if line is not None:
@@ -211,11 +249,35 @@ class SessionRunner(QObject):
 
     # ---- commands --------------------------------------------------------------------------------
     def start_selected(self) -> bool:
-        """Start the selected trial; False if nothing can start now."""
-        if self.closed or not self.link_ok or not self.model.can_start:
+        """Start the selected trial after the countdown; False if nothing can start now."""
+        if self.closed or not self.link_ok or not self.can_start:
+            if self.latched and not self.closed:
+                self.message.emit("E-STOP latched: re-arm (Ctrl+E) before starting a trial")
             return False
         i = self.model.selected
         assert i is not None
+        if self.countdown_s <= 0:
+            return self._launch(i)
+        self._countdown.begin(i)
+        self.changed.emit()
+        return True
+
+    def _go(self, i: int) -> None:
+        if not self._launch(i):
+            self.changed.emit()
+
+    def cancel_countdown(self, why: str) -> bool:
+        """Stop a countdown before anything moved (nothing is recorded); False if none ran."""
+        i = self._countdown.cancel()
+        if i is None:
+            return False
+        self.message.emit(f"start of {self.plan.trials[i].key} cancelled ({why}); nothing was recorded")
+        self.changed.emit()
+        return True
+
+    def _launch(self, i: int) -> bool:
+        if self.closed or not self.link_ok or not self.model.can_start:
+            return False
         spec = self.plan.trials[i]
         try:
             self.link.send(StartTrial(i, spec))
@@ -230,52 +292,11 @@ class SessionRunner(QObject):
         self.changed.emit()
         return True
 
-    def abort(self, reason: str) -> bool:
-        """Abort the running trial with the experimenter's reason (required)."""
-        reason = reason.strip()
-        if not reason:
-            raise ValueError("an abort needs a reason; say why the trial was stopped")
-        if not self.running or not self.link_ok:
-            return False
-        self.link.send(Abort(reason))
-        self.message.emit(f"abort sent: {reason}")
-        return True
-
-    def estop(self) -> None:
-        """E-STOP: always sent, trial or not; pilot mode stops after it."""
-        self.autostart = False
-        if self.link_ok and not self.closed:
-            self.link.send(EStop())
-        self.message.emit("E-STOP sent — the rig goes to its safe state" if self.link_ok else
-                          "E-STOP: the control process is gone; its watchdog already holds the safe state")
-
-    def skip(self) -> None:
-        i = self.model.skip()
-        if i is not None:
-            self.message.emit(f"skipped {self.plan.trials[i].key}")
-            self.changed.emit()
-
-    def repeat(self) -> None:
-        i = self.model.repeat()
-        if i is not None:
-            self.message.emit(f"{self.plan.trials[i].key} selected to run again (a new recording)")
-            self.changed.emit()
-
-    def select(self, index: int) -> None:
-        if not self.running:
-            self.model.select(index)
-            self.changed.emit()
-
-    def set_notes(self, text: str) -> None:
-        """The notes field: saved with the running trial (or the next one started)."""
-        self.notes_text = text
-        if self.model.running is not None:
-            self.sink.notes[self.model.running] = text
-
     def request_quit(self, reason: str = QUIT_REASON) -> None:
         """Quit: a running trial is aborted first (its end is recorded), then the file is closed."""
         if self.closed:
             return
+        self.cancel_countdown("quit")
         if self.running and self.link_ok:
             self._quit_pending = True
             self.autostart = False
@@ -290,6 +311,7 @@ class SessionRunner(QObject):
             return
         self.closed = True
         self._timer.stop()
+        self._countdown.cancel()
         status, reason = self.model.session_status()
         if not self.link_ok and status == COMPLETED:
             reason = "control process died after the last trial"

@@ -14,6 +14,7 @@ ACTUAL_COLOR = "#ffc107"
 PARTICIPANT_LINE_PX = 8
 PARTICIPANT_FONT_PT = 32
 PARTICIPANT_TICK_PT = 28
+PARTICIPANT_COUNTDOWN_PT = 96
 
 # The experimenter's plots: measured bright, desired dashed.
 PLOT_BG = "#101418"
@@ -39,6 +40,9 @@ ESTOP_STYLE = (
 )
 BANNER_STYLE = (
     "QLabel { background: #b71c1c; color: white; font-size: 15pt; font-weight: bold; padding: 10px; }"
+)
+COUNTDOWN_STYLE = (
+    "QLabel { background: #0d47a1; color: white; font-size: 20pt; font-weight: bold; padding: 10px; }"
 )
 BUTTON_STYLE = "QPushButton { font-size: 13pt; padding: 8px 14px; }"
 

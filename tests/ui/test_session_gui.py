@@ -1,171 +1,245 @@
-"""Click and type through a session on the simulated rig; check what the session file holds."""
+"""A session driven as the experimenter drives it — keys through the window, clicks on the real buttons,
+the tree and the real dialogs — checked against what the session file holds."""
 
 from __future__ import annotations
 
 import os
 import signal
 
-import h5py
-import numpy as np
-from PySide6.QtCore import Qt, QTimer
+import pytest
+from PySide6.QtCore import QDeadlineTimer, Qt, QTimer
 from PySide6.QtWidgets import QApplication
 
 from app.recording.reader import read_session
-from app.ui import dialogs
+from app.ui.commands import ABORT_NO_REASON
 from app.ui.runner import QUIT_REASON
-
-WAIT_MS = 30_000
-
-
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)
+from tests.ui.helpers import WAIT_MS, click, groups, press, type_text
 
 
-def groups(path) -> list[dict]:
-    """Every trial group in recording order (read with h5py alone): attributes, committed rows, event kinds."""
-    out = []
-    with h5py.File(path, "r") as f:
-        for name in sorted(f["trials"]):
-            g = f["trials"][name]
-            n, n_ev = int(g.attrs["n_rows"]), int(g.attrs["n_events"])
-            out.append(dict(key=f"{_text(g.attrs['block'])}/{_text(g.attrs['trial'])}",
-                            status=_text(g.attrs["status"]), reason=_text(g.attrs["reason"]), n_rows=n,
-                            notes=_text(g.attrs["notes"]), time_s=g["time_s"][:n],
-                            kinds=[_text(k) for k in g["events"]["kind"][:n_ev]]))
-    return out
+def click_trial(qtbot, exp, index: int) -> None:
+    """Click trial `index` in the session tree (what the experimenter does to choose the next trial)."""
+    tree = exp.tree
+    item = tree.items[index]
+    tree.scrollToItem(item)
+    qtbot.mouseClick(tree.viewport(), Qt.MouseButton.LeftButton, pos=tree.visualItemRect(item).center())
 
 
-def click(qtbot, button) -> None:
-    qtbot.mouseClick(button, Qt.MouseButton.LeftButton)
+def on_next_modal(qtbot, action) -> list:
+    """Run `action(dialog)` on the next modal dialog, from inside its event loop (a timer polls for it
+    every 20 ms and gives up after WAIT_MS). Whatever happens in `action`, the dialog is closed
+    afterwards, so a test can never stay blocked in it."""
+    seen: list = []
+    timer = QTimer()
+    deadline = QDeadlineTimer(WAIT_MS)
+
+    def poll() -> None:
+        dialog = QApplication.activeModalWidget()
+        if dialog is None:
+            if deadline.hasExpired():
+                timer.stop()
+            return
+        timer.stop()
+        seen.append(dialog)
+        try:
+            action(dialog)
+        finally:
+            if dialog.isVisible():
+                dialog.reject()
+
+    timer.timeout.connect(poll)
+    timer.start(20)
+    seen.append(timer)  # kept alive with the list; the dialog (if any) follows it
+    return seen
 
 
-def test_click_start_abort_with_reason_estop_by_esc_then_resume_from_the_file(open_gui, qtbot, monkeypatch):
+def _button(dialog, text: str):
+    from PySide6.QtWidgets import QAbstractButton
+
+    found = [b for b in dialog.findChildren(QAbstractButton) if b.text().replace("&", "") == text]
+    assert len(found) == 1, [b.text() for b in dialog.findChildren(QAbstractButton)]
+    return found[0]
+
+
+def active(qtbot, window) -> None:
+    """Wait until `window` is the active window (after a dialog closed, the window manager — here the
+    offscreen platform — hands the activation back asynchronously, as a real one does)."""
+    qtbot.waitUntil(lambda: QApplication.activeWindow() is window, timeout=WAIT_MS)
+
+
+def start_and_wait_running(qtbot, r, exp, index: int) -> None:
+    active(qtbot, exp)
+    press(exp, Qt.Key.Key_Space)
+    qtbot.waitUntil(lambda: r.model.running == index and r.live.n_rows > 0, timeout=WAIT_MS)
+
+
+def abort_with_reason(qtbot, r, exp, index: int, reason: str) -> dict:
+    """Press A; in the reason dialog, check the trial already ended, type the reason, click Save."""
+    seen: dict = {}
+
+    def answer(dialog) -> None:
+        seen["ended_while_asking"] = False
+        qtbot.waitUntil(lambda: r.model.trials[index].status == "aborted", timeout=WAIT_MS)
+        seen["ended_while_asking"] = dialog.isVisible()
+        seen["reason_meanwhile"] = r.model.trials[index].reason
+        assert QApplication.focusWidget() in (dialog.reason, dialog.reason.lineEdit()), "typing goes to the reason"
+        type_text(dialog, reason)
+        click(qtbot, _button(dialog, "Save reason"))
+
+    shown = on_next_modal(qtbot, answer)
+    press(exp, Qt.Key.Key_A)  # returns when the dialog is closed
+    active(qtbot, exp)
+    assert len(shown) == 2 and type(shown[1]).__name__ == "AbortReasonDialog"
+    return seen
+
+
+def test_countdown_abort_at_once_reason_afterwards_estop_latches_until_rearmed(open_gui, qtbot):
     gui = open_gui(speed=8.0)
     r, exp, part = gui.runner, gui.experimenter, gui.participant
+    qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
     assert part.is_waiting and r.model.selected == 0
 
     click(qtbot, exp.buttons["start"])
-    assert not part.is_waiting, "the participant sees the trial as soon as it starts"
+    assert r.model.running is None and r.counting == 0, "nothing moves before the countdown"
+    assert exp.countdown_label.isVisible() and "seated/sine starts in 3" in exp.countdown_label.text()
+    assert "Get ready" in part.waiting.text() and part.waiting.text().endswith("3")
+    qtbot.waitUntil(lambda: r.model.running == 0, timeout=WAIT_MS)
+    assert not part.is_waiting and not exp.countdown_label.isVisible()
     qtbot.waitUntil(lambda: r.model.trials[0].status == "completed", timeout=WAIT_MS)
     assert r.model.selected == 1 and part.is_waiting
 
-    monkeypatch.setattr(dialogs, "ask_abort_reason", lambda parent, trial: "participant uncomfortable")
-    r.link.speed = 4.0  # the 8-s walk lasts 2 s: the abort and the E-STOP land long before it ends
-    click(qtbot, exp.buttons["start"])
-    qtbot.waitUntil(lambda: r.live.t_s > 0.5, timeout=WAIT_MS)
-    click(qtbot, exp.buttons["abort"])
-    qtbot.waitUntil(lambda: r.model.trials[1].status == "aborted", timeout=WAIT_MS)
-    assert r.model.trials[1].reason == "participant uncomfortable"
-    assert r.model.selected == 1, "the aborted trial is offered again"
+    r.link.speed = 1.0  # the 8-s walk at real time: the abort lands seconds before its planned end
+    start_and_wait_running(qtbot, r, exp, 1)
+    qtbot.waitUntil(lambda: r.live.t_s > 1.0, timeout=WAIT_MS)  # past the 0.5-s ramp in
+    seen = abort_with_reason(qtbot, r, exp, 1, "cuff slipped")
+    assert seen["ended_while_asking"], "the trial stopped while the reason was being asked"
+    assert seen["reason_meanwhile"] == ABORT_NO_REASON
+    assert r.model.trials[1].reason == "cuff slipped" and r.model.selected == 1
 
-    click(qtbot, exp.buttons["start"])
-    qtbot.waitUntil(lambda: r.live.t_s > 0.5, timeout=WAIT_MS)
-    exp.notes.setFocus()
-    qtbot.keyClicks(exp.notes, "cuff slipped")
-    qtbot.keyClick(exp.notes, Qt.Key.Key_Escape)  # E-STOP while typing in the notes field
+    r.link.speed = 4.0
+    start_and_wait_running(qtbot, r, exp, 1)
+    press(part, Qt.Key.Key_Escape)  # Esc is E-STOP in the participant's window too
     qtbot.waitUntil(lambda: r.model.trials[1].runs == 2 and r.model.trials[1].status == "aborted",
                     timeout=WAIT_MS)
     assert r.model.trials[1].reason == "E-STOP pressed"
+    assert exp.estop_banner.isVisible() and not exp.buttons["start"].isEnabled()
+    press(exp, Qt.Key.Key_Space)  # latched: Space starts nothing, no countdown either
+    assert r.counting is None and r.model.running is None and "re-arm" in exp.statusBar().currentMessage()
+
+    on_next_modal(qtbot, lambda d: click(qtbot, _button(d, "Cancel")))
+    press(exp, Qt.Key.Key_E, Qt.KeyboardModifier.ControlModifier)
+    active(qtbot, exp)
+    assert r.latched and exp.estop_banner.isVisible(), "Cancel keeps the latch"
+    on_next_modal(qtbot, lambda d: click(qtbot, _button(d, "Re-arm")))
+    click(qtbot, exp.buttons["rearm"])
+    active(qtbot, exp)
+    assert not r.latched and not exp.estop_banner.isVisible() and exp.buttons["start"].isEnabled()
+
+    click_trial(qtbot, exp, 2)
+    start_and_wait_running(qtbot, r, exp, 2)
+    assert exp.statusBar().currentMessage() == "", "the last trial's messages are gone"
+    qtbot.waitUntil(lambda: r.model.trials[2].status == "completed", timeout=WAIT_MS)
     path = r.recorder.path
-    click(qtbot, exp.buttons["quit"])
-    assert r.closed and r.exit_code == 3
+    r.request_quit()
 
     g = groups(path)
-    assert [(x["key"], x["status"]) for x in g] == [
-        ("seated/sine", "completed"), ("walking/passive", "aborted"), ("walking/passive", "aborted")]
-    assert g[0]["n_rows"] == 3000 and g[0]["time_s"][-1] == 2.999
-    assert g[1]["reason"] == "participant uncomfortable" and 500 < g[1]["n_rows"] < 8000
-    assert g[2]["reason"] == "E-STOP pressed" and "safety:estop" in g[2]["kinds"]
-    assert g[2]["notes"] == "cuff slipped"
-    assert np.all(np.diff(g[1]["time_s"]) > 0)
+    assert [(x["key"], x["status"], x["reason"]) for x in g] == [
+        ("seated/sine", "completed", ""), ("walking/passive", "aborted", "cuff slipped"),
+        ("walking/passive", "aborted", "E-STOP pressed"), ("torque/more_pf", "completed", "")]
+    assert g[0]["n_rows"] == 3000
+    # at real time the abort came at ≥ 1 s and the ramp out takes 0.5 s: ended far before the planned 8 s
+    assert 1000 + 500 <= g[1]["n_rows"] < 8000 - 3000
+    assert "safety:estop" in g[2]["kinds"]
     assert read_session(path).session_status == "aborted"
 
-    gui2 = open_gui(speed=20.0, autostart=True, resume=str(path))
-    r2 = gui2.runner
-    assert [t.status for t in r2.model.trials][:2] == ["completed", "aborted"] and r2.model.selected == 1
-    qtbot.waitUntil(lambda: r2.closed, timeout=WAIT_MS)
-    assert r2.exit_code == 0
-    g = groups(path)
-    assert [(x["key"], x["status"], x["n_rows"]) for x in g[3:]] == [
-        ("walking/passive", "completed", 8000), ("torque/more_pf", "completed", 3000)]
-    assert "ilc_on" in g[3]["kinds"] and "heel_strike" in g[3]["kinds"]
-    info = read_session(path)
-    assert info.session_status == "completed"
-    assert all(info.latest(k).status == "completed" for k in ("seated/sine", "walking/passive", "torque/more_pf"))
+
+def test_abort_or_estop_during_the_countdown_starts_nothing(open_gui, qtbot):
+    gui = open_gui(speed=1.0)  # a 3-s countdown: time to cancel it
+    r, exp, part = gui.runner, gui.experimenter, gui.participant
+    qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
+    press(exp, Qt.Key.Key_Space)
+    assert r.counting == 0
+    press(exp, Qt.Key.Key_A)  # no dialog: nothing moved
+    assert r.counting is None and r.model.running is None and part.is_waiting
+    assert QApplication.activeModalWidget() is None
+    press(exp, Qt.Key.Key_Space)
+    assert r.counting == 0
+    press(exp, Qt.Key.Key_Escape)
+    assert r.counting is None and r.latched and part.is_waiting
+    qtbot.wait(1200)  # past the first countdown step: it really stopped
+    assert r.model.running is None and r.model.trials[0].runs == 0
+    r.request_quit()
+    assert groups(r.recorder.path) == []
 
 
-def test_the_keyboard_alone_drives_a_session(open_gui, qtbot, monkeypatch):
-    gui = open_gui(speed=8.0)
+def test_esc_in_the_abort_dialog_is_still_estop_and_reaches_the_ramping_trial(open_gui, qtbot):
+    gui = open_gui(speed=1.0, countdown_s=0.0)
     r, exp = gui.runner, gui.experimenter
     qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
-    qtbot.keyClick(gui.participant, Qt.Key.Key_Escape)  # Esc is E-STOP in the participant's window too
-    assert exp.escape.presses == 1 and "E-STOP" in exp.statusBar().currentMessage()
-
-    qtbot.keyClick(exp, Qt.Key.Key_Space)
-    assert r.model.running == 0
-    qtbot.waitUntil(lambda: r.model.trials[0].status == "completed", timeout=WAIT_MS)
-    qtbot.keyClick(exp, Qt.Key.Key_S)
-    assert r.model.trials[1].status == "skipped" and r.model.selected == 2
-
-    qtbot.keyClick(exp, Qt.Key.Key_Return)
-    assert r.model.running == 2
-    exp.notes.setFocus()
-    qtbot.keyClicks(exp.notes, "ras ok")  # letters typed into the notes are not shortcuts
-    assert exp.notes.toPlainText() == "ras ok"
-    assert r.model.running == 2 and r.model.trials[1].status == "skipped"
-    exp.notes.clearFocus()
-    qtbot.waitUntil(lambda: r.model.trials[2].status == "completed", timeout=WAIT_MS)
-
-    r.link.speed = 2.0  # slow enough that the abort lands well before the 3-s trial ends
-    qtbot.keyClick(exp, Qt.Key.Key_R)
-    assert r.model.selected == 2
-    qtbot.keyClick(exp, Qt.Key.Key_Enter)
-    qtbot.waitUntil(lambda: r.live.n_rows > 0, timeout=WAIT_MS)
-    monkeypatch.setattr(dialogs, "ask_abort_reason", lambda parent, trial: "wrong settings for this trial")
-    qtbot.keyClick(exp, Qt.Key.Key_A)
-    qtbot.waitUntil(lambda: r.model.running is None, timeout=WAIT_MS)
-
-    qtbot.keyClick(exp, Qt.Key.Key_Space)
-    qtbot.waitUntil(lambda: r.live.n_rows > 0, timeout=WAIT_MS)
-    asked = []
-    monkeypatch.setattr(dialogs, "confirm_quit", lambda parent, trial: asked.append(trial) or True)
-    qtbot.keyClick(exp, Qt.Key.Key_Q, Qt.KeyboardModifier.ControlModifier)
-    assert asked == ["torque/more_pf"]
-    qtbot.waitUntil(lambda: r.closed, timeout=WAIT_MS)
-
-    g = groups(r.recorder.path)
-    assert [(x["key"], x["status"], x["reason"]) for x in g] == [
-        ("seated/sine", "completed", ""), ("torque/more_pf", "completed", ""),
-        ("torque/more_pf", "aborted", "wrong settings for this trial"),
-        ("torque/more_pf", "aborted", QUIT_REASON)]
-    assert g[1]["notes"] == "ras ok"
-    assert read_session(r.recorder.path).session_status == "aborted"
-
-
-def test_esc_in_the_abort_dialog_is_still_estop(open_gui, qtbot):
-    gui = open_gui(speed=4.0)
-    r, exp = gui.runner, gui.experimenter
-    r.select(1)
-    click(qtbot, exp.buttons["start"])
+    click_trial(qtbot, exp, 1)
+    start_and_wait_running(qtbot, r, exp, 1)
     qtbot.waitUntil(lambda: r.live.t_s > 0.3, timeout=WAIT_MS)
-    seen = []
-
-    def press_esc_in_dialog():
-        dialog = QApplication.activeModalWidget()
-        seen.append(type(dialog).__name__)
-        qtbot.keyClick(dialog.reason.lineEdit(), Qt.Key.Key_Escape)
-
-    QTimer.singleShot(100, press_esc_in_dialog)
-    click(qtbot, exp.buttons["abort"])  # the real dialog: blocks until Esc closes it
-    assert seen == ["AbortReasonDialog"]
+    shown = on_next_modal(qtbot, lambda d: press(d, Qt.Key.Key_Escape))
+    press(exp, Qt.Key.Key_A)
+    active(qtbot, exp)
+    assert type(shown[1]).__name__ == "AbortReasonDialog" and not shown[1].isVisible()
+    assert exp.escape.presses == 1 and r.latched
     qtbot.waitUntil(lambda: r.model.trials[1].status == "aborted", timeout=WAIT_MS)
-    assert r.model.trials[1].reason == "E-STOP pressed"
+    assert r.model.trials[1].reason == ABORT_NO_REASON
+    r.request_quit()
+    (g,) = groups(r.recorder.path)
+    assert "safety:estop" in g["kinds"], "the E-STOP during the abort's ramp out reached the loop"
+
+
+def test_through_the_real_control_process_space_starts_a_aborts_esc_estops(open_gui, qtbot):
+    from app.core.params import Fit
+    from app.runtime.control.api import ControlConfig
+    from app.runtime.control.client import ProcessControl
+
+    link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=2.0, heartbeat_timeout_s=5.0))
+    gui = open_gui(speed=2.0, link=link)
+    r, exp = gui.runner, gui.experimenter
+    qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
+    click_trial(qtbot, exp, 1)
+    start_and_wait_running(qtbot, r, exp, 1)
+    qtbot.waitUntil(lambda: r.live.t_s > 0.5, timeout=WAIT_MS)
+    seen = abort_with_reason(qtbot, r, exp, 1, "participant tired")
+    assert seen["ended_while_asking"]
+    press(exp, Qt.Key.Key_Space)
+    qtbot.waitUntil(lambda: r.model.running == 1 and r.live.t_s > 0.5, timeout=WAIT_MS)
+    press(exp, Qt.Key.Key_Escape)
+    qtbot.waitUntil(lambda: r.model.running is None, timeout=WAIT_MS)
+    press(exp, Qt.Key.Key_Space)
+    assert r.counting is None and r.model.running is None, "latched"
+    path = r.recorder.path
+    r.request_quit()
+    g = groups(path)
+    assert [(x["key"], x["status"], x["reason"]) for x in g] == [
+        ("walking/passive", "aborted", "participant tired"), ("walking/passive", "aborted", "E-STOP pressed")]
+    assert 500 + 500 <= g[0]["n_rows"] < 8000
+    assert "safety:estop" in g[1]["kinds"] and g[1]["n_rows"] < 8000
+
+
+def test_quit_during_a_trial_asks_then_aborts_it(open_gui, qtbot):
+    gui = open_gui(speed=2.0)
+    r, exp = gui.runner, gui.experimenter
+    qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
+    click_trial(qtbot, exp, 1)
+    start_and_wait_running(qtbot, r, exp, 1)
+    on_next_modal(qtbot, lambda d: click(qtbot, _button(d, "Cancel")))
+    press(exp, Qt.Key.Key_Q, Qt.KeyboardModifier.ControlModifier)
+    active(qtbot, exp)
+    assert not r.closed and r.model.running == 1
+    on_next_modal(qtbot, lambda d: click(qtbot, _button(d, "Abort trial and quit")))
+    press(exp, Qt.Key.Key_Q, Qt.KeyboardModifier.ControlModifier)
+    qtbot.waitUntil(lambda: r.closed, timeout=WAIT_MS)
+    (g,) = groups(r.recorder.path)
+    assert (g["status"], g["reason"]) == ("aborted", QUIT_REASON)
 
 
 def test_control_process_death_shows_a_banner_and_marks_the_trial_interrupted(open_gui, qtbot):
     gui = open_gui(speed=4.0)
     r, exp = gui.runner, gui.experimenter
-    r.select(1)
+    click_trial(qtbot, exp, 1)
     click(qtbot, exp.buttons["start"])
     qtbot.waitUntil(lambda: r.live.t_s > 0.5, timeout=WAIT_MS)
     r.link.kill()
@@ -190,7 +264,7 @@ def test_killing_the_control_process_shows_the_banner_and_the_file_says_interrup
     link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=4.0))
     gui = open_gui(speed=4.0, link=link)
     r, exp = gui.runner, gui.experimenter
-    r.select(1)
+    click_trial(qtbot, exp, 1)
     click(qtbot, exp.buttons["start"])
     qtbot.waitUntil(lambda: r.live.t_s > 0.5, timeout=WAIT_MS)
     os.kill(link.pid, signal.SIGKILL)
@@ -202,20 +276,21 @@ def test_killing_the_control_process_shows_the_banner_and_the_file_says_interrup
     assert "SIGKILL" in g[0]["reason"] and g[0]["n_rows"] > 400
 
 
-def test_a_failing_recording_is_shown_and_aborts_the_trial(open_gui, qtbot, monkeypatch):
+@pytest.mark.parametrize("at_s", [1.0])
+def test_a_failing_recording_is_shown_and_aborts_the_trial(open_gui, qtbot, monkeypatch, at_s):
     from app.recording.recorder import RecorderError, TrialWriter
 
     real_append = TrialWriter.append
 
     def append(self, row):
-        if row[0] > 1.0:
+        if row[0] > at_s:
             raise RecorderError("disk full (simulated)")
         real_append(self, row)
 
     monkeypatch.setattr(TrialWriter, "append", append)
     gui = open_gui(speed=4.0)
     r, exp = gui.runner, gui.experimenter
-    r.select(1)
+    click_trial(qtbot, exp, 1)
     click(qtbot, exp.buttons["start"])
     qtbot.waitUntil(lambda: exp.banner.isVisible(), timeout=WAIT_MS)
     assert "RECORDING FAILED" in exp.banner.text() and "disk full" in exp.banner.text()

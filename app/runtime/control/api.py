@@ -39,6 +39,11 @@ class EStop:
 
 
 @dataclass(frozen=True)
+class Rearm:
+    """After an E-STOP: the experimenter confirmed the rig may move again (`latch.EStopLatch`)."""
+
+
+@dataclass(frozen=True)
 class Quit:
     pass
 
