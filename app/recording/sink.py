@@ -35,6 +35,7 @@ class RecorderSink:
         self.trial_extras = trial_extras
         self.tw: TrialWriter | None = None
         self.notes: dict[int, str] = {}
+        self._ilc_on = False
 
     def rows_for(self, start: TrialStart) -> RowWriter | None:
         """The trial's writer's `append` (the trial group was opened by `record(start)`)."""
@@ -44,12 +45,14 @@ class RecorderSink:
         if isinstance(rec, TrialStart):
             self.tw = self.recorder.begin_trial(trial_attrs(rec.index, rec.spec))
             self.tw.event(0.0, "trial_start", rec.spec.key)
+            self._ilc_on = False
         elif self.tw is None:
             if isinstance(rec, SessionEnd):
                 self.recorder.set_session_status(rec.status)
             return
         elif isinstance(rec, IlcOn):
             self.tw.event(rec.t_s, "ilc_on", "")
+            self._ilc_on = True
         elif isinstance(rec, HeelStrike):
             self.tw.event(rec.t_s, "heel_strike", f"stride estimate {rec.stride_s:.3f} s")
         elif isinstance(rec, Safety):
@@ -58,6 +61,8 @@ class RecorderSink:
             note = self.notes.pop(rec.index, rec.notes)
             if note:
                 self.tw.set_note(note)
+            if not self._ilc_on:  # the format: NaN when learning never switched on (e.g. aborted before)
+                self.tw.add_attrs({"ilc_on_at_s": float("nan")})
             if self.trial_extras is not None:
                 self.tw.add_attrs(self.trial_extras())  # written with the trial's last block
             self.tw.event(rec.duration_s, "trial_end", f"{rec.status}: {rec.reason}" if rec.reason else rec.status)

@@ -86,6 +86,22 @@ def confirm_quit(parent: QWidget | None, trial: str) -> bool:
     return box.clickedButton() is quit_button
 
 
+def confirm_quit_idle(parent: QWidget | None, left: list[str]) -> bool:
+    """Ask before quitting between trials while some are not completed (the file can be resumed)."""
+    names = ", ".join(left[:4]) + (" …" if len(left) > 4 else "")
+    n = len(left)
+    box = QMessageBox(QMessageBox.Icon.Question, "Quit the session",
+                      f"{n} trial{'' if n == 1 else 's'} not completed yet ({names}).\n\nQuit anyway? The "
+                      "session file is closed; `teleop gui --resume FILE` continues it later.",
+                      QMessageBox.StandardButton.Cancel, parent)
+    quit_button = box.addButton("Quit", QMessageBox.ButtonRole.DestructiveRole)
+    box.setDefaultButton(QMessageBox.StandardButton.Cancel)
+    with EscapeFilter.during(box.reject):
+        box.exec()
+    _back_to(parent)
+    return box.clickedButton() is quit_button
+
+
 def confirm_rearm(parent: QWidget | None, why: str) -> bool:
     """After an E-STOP: re-arm only on an explicit click (Cancel is the default button)."""
     box = QMessageBox(QMessageBox.Icon.Warning, "Re-arm after the E-STOP",

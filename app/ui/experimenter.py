@@ -54,6 +54,9 @@ class ExperimenterWindow(QMainWindow):
         self.countdown_label = QLabel("")
         self.countdown_label.setStyleSheet(theme.COUNTDOWN_STYLE)
         self.countdown_label.hide()
+        self.done_banner = QLabel("")
+        self.done_banner.setStyleSheet(theme.DONE_STYLE)
+        self.done_banner.hide()
         self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · "
                              f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
@@ -116,6 +119,7 @@ class ExperimenterWindow(QMainWindow):
         v.addWidget(self.banner)
         v.addWidget(self.estop_banner)
         v.addWidget(self.countdown_label)
+        v.addWidget(self.done_banner)
         v.addWidget(self.header)
         v.addWidget(split, 1)
         v.addLayout(bar)
@@ -185,6 +189,10 @@ class ExperimenterWindow(QMainWindow):
             key = r.plan.trials[r.model.running].key
             if not dialogs.confirm_quit(self, key):
                 return
+        else:
+            left = [t.spec.key for t in r.model.trials if t.status != "completed"]
+            if left and not dialogs.confirm_quit_idle(self, left):
+                return
         r.request_quit()
 
     def _focus_changed(self, *_args) -> None:
@@ -216,6 +224,11 @@ class ExperimenterWindow(QMainWindow):
         self.buttons["repeat"].setEnabled(ok and r.can_repeat)
         self.buttons["rearm"].setEnabled(r.latched and not r.closed)
         self.estop_banner.setVisible(r.latched and not r.closed)
+        complete = m.all_completed() and m.running is None
+        if complete:
+            self.done_banner.setText(f"Session complete — all {len(m.trials)} trials completed. "
+                                     "Quit (Ctrl+Q) closes the file; Repeat (R) runs a trial again.")
+        self.done_banner.setVisible(complete)
         if m.running is None and m.selected is not None:
             self.buttons["start"].setText(f"▶ Start {m.trials[m.selected].spec.trial}  [Space]")
         else:

@@ -20,12 +20,24 @@ LATE_TICK_S = 0.001
 MAX_EVENTS = 500
 
 
-def fmt_mmss(seconds: float) -> str:
-    """`75.2` → `1:15`; negative or NaN → `0:00`."""
+LIFECYCLE_KINDS = frozenset({"ramp_in", "ramp_out"})
+"""Events the loop reports through the safety channel that are the trial's normal life, not safety
+events: listed quietly, never counted (issue 12 item 8)."""
+
+
+def fmt_mmss(seconds: float, up: bool = False) -> str:
+    """`75.8` → `1:15` (whole seconds elapsed, rounded down); `up=True` for time left (`1:16`: the
+    trial is not over at `0:00`); negative or NaN → `0:00`."""
     if not seconds > 0:
         return "0:00"
-    minutes, rest = divmod(int(math.ceil(seconds - 1e-9)), 60)
+    whole = math.ceil(seconds - 1e-9) if up else math.floor(seconds + 1e-9)
+    minutes, rest = divmod(int(whole), 60)
     return f"{minutes}:{rest:02d}"
+
+
+def plural(n: int, one: str, many: str | None = None) -> str:
+    """`1 heel strike`, `2 heel strikes`."""
+    return f"{n} {one if n == 1 else (many or one + 's')}"
 
 
 @dataclass(frozen=True)
@@ -34,6 +46,10 @@ class SafetyLine:
     t_s: float
     kind: str
     detail: str
+
+    @property
+    def lifecycle(self) -> bool:
+        return self.kind in LIFECYCLE_KINDS
 
     def text(self) -> str:
         return f"{self.t_s:7.2f} s  {self.kind}: {self.detail}"
@@ -85,7 +101,7 @@ class LiveTrial:
             key = self.spec.trial if self.spec and rec.index == self.index else f"trial {rec.index}"
             line = SafetyLine(key, rec.t_s, rec.kind, rec.detail)
             self.events.append(line)
-            self.events_total += 1
+            self.events_total += not line.lifecycle
             del self.events[:-MAX_EVENTS]
             return line
         elif isinstance(rec, TrialEnd) and rec.index == self.index:
@@ -113,7 +129,7 @@ class LiveTrial:
     def time_text(self) -> str:
         if not self.spec:
             return "no trial yet"
-        return f"{fmt_mmss(self.t_s)} elapsed · {fmt_mmss(self.remaining_s)} left of {fmt_mmss(self.duration_s)}"
+        return f"{fmt_mmss(self.t_s)} elapsed · {fmt_mmss(self.remaining_s, up=True)} left of {fmt_mmss(self.duration_s)}"
 
     def ilc_text(self) -> str:
         if not self.spec or self.spec.mode != "position":
@@ -124,7 +140,7 @@ class LiveTrial:
         if at is None:
             return "off for the whole trial"
         if self.running:
-            return f"off · switches on at {fmt_mmss(at)} (in {fmt_mmss(at - self.t_s)})"
+            return f"off · switches on at {fmt_mmss(at)} (in {fmt_mmss(at - self.t_s, up=True)})"
         return f"off · on at {fmt_mmss(at)}"
 
     def haptics_text(self) -> str:
@@ -138,11 +154,11 @@ class LiveTrial:
             return "not walking"
         if self.heel_strikes == 0:
             return "no heel strike yet"
-        return (f"{self.heel_strikes} heel strikes · {self.cadence_steps_min:.0f} steps/min "
+        return (f"{plural(self.heel_strikes, 'heel strike')} · {self.cadence_steps_min:.0f} steps/min "
                 f"(stride {self.stride_s:.2f} s)")
 
     def late_text(self) -> str:
         if not self.spec:
             return "—"
         share = 100.0 * self.late_ticks / self.n_rows if self.n_rows else 0.0
-        return f"{self.late_ticks} late ticks (> 1 ms) of {self.n_rows} ({share:.3f} %)"
+        return f"{plural(self.late_ticks, 'late tick')} (> 1 ms) of {self.n_rows} ({share:.3f} %)"

@@ -161,7 +161,7 @@ class ParticipantWindow(QWidget):
         what = {"gait": "follow the line through each step", "stance": "follow the line while your foot is down",
                 "time": "follow the line"}[spec.x_axis]
         self.title.setText(what.capitalize())
-        self.countdown.setText(f"trial ends in {fmt_mmss(spec.duration_s)}")
+        self.countdown.setText(f"trial ends in {fmt_mmss(spec.duration_s, up=True)}")
         self.stack.setCurrentIndex(1)
 
     # ---- data ------------------------------------------------------------------------------------
@@ -184,4 +184,4 @@ class ParticipantWindow(QWidget):
         x, y = self.trace.view()
         self.actual.setData(x, y)
         self.head.setData(x[-1:], y[-1:])
-        self.countdown.setText(f"trial ends in {fmt_mmss(self.spec.duration_s - self.t_s)}")
+        self.countdown.setText(f"trial ends in {fmt_mmss(self.spec.duration_s - self.t_s, up=True)}")

@@ -10,6 +10,7 @@ whose latest recording is not completed (the `teleop run --resume` rule).
 from __future__ import annotations
 
 import dataclasses
+import os
 
 from PySide6.QtGui import QFontDatabase, QGuiApplication
 from PySide6.QtWidgets import (
@@ -22,6 +23,7 @@ from PySide6.QtWidgets import (
     QHBoxLayout,
     QLabel,
     QLineEdit,
+    QMessageBox,
     QPlainTextEdit,
     QPushButton,
     QVBoxLayout,
@@ -31,6 +33,8 @@ from PySide6.QtWidgets import (
 from app.core.params import Fit
 from app.protocol.loader import ProtocolError, describe_plan, load_plan
 from app.runtime.setup import BadInput, ResolvedSession, SessionSetup, resolve
+
+CHOOSE = "— choose —"
 
 
 def _with_browse(edit: QLineEdit, on_browse) -> QWidget:
@@ -58,10 +62,12 @@ class StartDialog(QDialog):
         self.protocol = QLineEdit(initial.protocol_path)
         self.protocol.setPlaceholderText("protocols/….yaml")
         self.protocol.editingFinished.connect(self.check_protocol)
-        self.out_dir = QLineEdit(initial.out_dir)
+        self.out_dir = QLineEdit(os.path.abspath(os.path.expanduser(initial.out_dir or "sessions")))
+        self.out_dir.setToolTip("the session file goes into this folder (an absolute path, so it does not "
+                                "depend on where teleop was started)")
         self.wrist_side = QComboBox()
-        self.wrist_side.addItems(["right", "left"])
-        self.wrist_side.setCurrentText(initial.wrist_side or fit.wrist_side)
+        self.wrist_side.addItems([CHOOSE, "right", "left"])  # no silent default: the experimenter says which
+        self.wrist_side.setCurrentText(initial.wrist_side or CHOOSE)
         self.toe_offset = QDoubleSpinBox()
         self.toe_offset.setRange(-20.0, 20.0)
         self.toe_offset.setDecimals(1)
@@ -97,14 +103,15 @@ class StartDialog(QDialog):
         self.summary.setReadOnly(True)
         self.summary.setFont(QFontDatabase.systemFont(QFontDatabase.SystemFont.FixedFont))  # aligned columns
         self.summary.setMinimumSize(900, 200)
-        self.summary.setLineWrapMode(QPlainTextEdit.LineWrapMode.NoWrap)
+        self.summary.setLineWrapMode(QPlainTextEdit.LineWrapMode.WidgetWidth)  # long hints stay in view
         self.problems = QLabel("")
         self.problems.setWordWrap(True)
         self.problems.setStyleSheet("color: #c62828;")
 
         self.buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Cancel)
         self.start_button = self.buttons.addButton("Start session", QDialogButtonBox.ButtonRole.AcceptRole)
-        self.resume_button = self.buttons.addButton("Resume session…", QDialogButtonBox.ButtonRole.ActionRole)
+        self.resume_button = self.buttons.addButton("Open a session file…", QDialogButtonBox.ButtonRole.ActionRole)
+        self.resume_button.setToolTip("continue an earlier session from its file")
         self.new_button = self.buttons.addButton("New session instead", QDialogButtonBox.ButtonRole.ActionRole)
         self.buttons.accepted.connect(self.accept)
         self.buttons.rejected.connect(self.reject)
@@ -127,7 +134,8 @@ class StartDialog(QDialog):
         """The answers so far as a SessionSetup (fit fields override the file's when resuming)."""
         return dataclasses.replace(
             self.initial, participant=self.participant.text().strip(), protocol_path=self.protocol.text().strip(),
-            out_dir=self.out_dir.text().strip() or "sessions", wrist_side=self.wrist_side.currentText(),
+            out_dir=self.out_dir.text().strip() or "sessions",
+            wrist_side=None if self.wrist_side.currentText() == CHOOSE else self.wrist_side.currentText(),
             toe_offset_deg=self.toe_offset.value(), height_m=self.height.value(),
             screen=self.screen_choice.currentIndex(), resume_path=self.resume_path)
 
@@ -195,10 +203,28 @@ class StartDialog(QDialog):
         if path:
             self.set_resume(path)
 
+    def reject(self) -> None:
+        """Cancel (or Esc): asks first when something was typed, so a stray Esc loses nothing."""
+        typed = self.participant.text().strip() or self.resume_path or (
+            self.protocol.text().strip() != (self.initial.protocol_path or ""))
+        if typed:
+            box = QMessageBox(QMessageBox.Icon.Question, "Close the start dialog",
+                              "Discard what you entered and close teleop?", QMessageBox.StandardButton.No, self)
+            discard = box.addButton("Discard and close", QMessageBox.ButtonRole.DestructiveRole)
+            box.setDefaultButton(QMessageBox.StandardButton.No)
+            box.exec()
+            if box.clickedButton() is not discard:
+                return
+        super().reject()
+
     def accept(self) -> None:
         try:
-            self.resolved = resolve(self.setup())
+            resolved = resolve(self.setup())
         except BadInput as err:
             self.problems.setText(str(err))
             return
+        if not self.resume_path and self.wrist_side.currentText() == CHOOSE:
+            self.problems.setText("choose the wrist the exoskeleton is on (right or left)")
+            return
+        self.resolved = resolved
         super().accept()

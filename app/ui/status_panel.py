@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import Qt, QTimer
+from PySide6.QtGui import QBrush, QColor
 from PySide6.QtWidgets import (
     QFormLayout,
     QGroupBox,
@@ -14,7 +15,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from app.ui.live_status import LiveTrial, SafetyLine
+from app.ui.live_status import LiveTrial, SafetyLine, plural
 
 MAX_LISTED = 500
 
@@ -58,6 +59,7 @@ class StatusPanel(QWidget):
         ev.addWidget(self.events_count)
         v.addWidget(events, 1)
         self._n_events = 0
+        self._scroll_pending = False
 
     def update_from(self, live: LiveTrial) -> None:
         spec = live.spec
@@ -81,12 +83,31 @@ class StatusPanel(QWidget):
         f.setBold(True)
         item.setFont(f)
         self.events.addItem(item)
-        self.events.scrollToBottom()
+        self._scroll_soon()
 
     def add_event(self, line: SafetyLine) -> None:
-        self._n_events += 1
-        self.events.addItem(line.text())
+        """A safety event (counted) or a lifecycle line (ramp in/out: grey, not counted); the newest shown."""
+        item = QListWidgetItem(line.text())
+        if line.lifecycle:
+            item.setForeground(QBrush(QColor("#8a97a6")))
+        else:
+            self._n_events += 1
+            self.events_count.setText(f"{plural(self._n_events, 'safety event')} in this session")
+        self.events.addItem(item)
         while self.events.count() > MAX_LISTED:
             self.events.takeItem(0)
+        self._scroll_soon()
+
+    def _scroll_soon(self) -> None:
+        """To the newest line once the list has laid it out (wrapped lines change the height later)."""
+        if not self._scroll_pending:
+            self._scroll_pending = True
+            QTimer.singleShot(0, self._scroll)
+
+    def _scroll(self) -> None:
+        self._scroll_pending = False
         self.events.scrollToBottom()
-        self.events_count.setText(f"{self._n_events} in this session")
+
+    @property
+    def n_events(self) -> int:
+        return self._n_events

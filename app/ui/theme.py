@@ -44,6 +44,9 @@ BANNER_STYLE = (
 COUNTDOWN_STYLE = (
     "QLabel { background: #0d47a1; color: white; font-size: 20pt; font-weight: bold; padding: 10px; }"
 )
+DONE_STYLE = (
+    "QLabel { background: #1b5e20; color: white; font-size: 15pt; font-weight: bold; padding: 10px; }"
+)
 BUTTON_STYLE = "QPushButton { font-size: 13pt; padding: 8px 14px; }"
 
 

@@ -94,4 +94,5 @@ def test_live_trial_texts():
     assert live.late_ticks == 10 and live.t_s == 1.999
     assert "switches on at 0:05" in live.ilc_text()
     assert "8 s" not in live.time_text() and "0:08" in live.time_text()
-    assert fmt_mmss(75.2) == "1:16" and fmt_mmss(-1) == "0:00"
+    assert fmt_mmss(75.2) == "1:15" and fmt_mmss(75.2, up=True) == "1:16" and fmt_mmss(-1) == "0:00"
+    assert live.time_text() == "0:01 elapsed · 0:07 left of 0:08"  # 1.999 s: one whole second elapsed

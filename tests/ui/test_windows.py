@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -139,3 +141,26 @@ def test_a_benchtop_trial_shows_the_participant_nothing_to_follow(qtbot):
     qtbot.addWidget(w)
     w.show_trial(spec)
     assert w.is_waiting and "Benchtop" in w.waiting.text()
+
+
+def test_start_dialog_esc_asks_before_discarding_and_wrist_side_must_be_chosen(qtbot, tmp_path):
+    from PySide6.QtCore import Qt
+
+    from tests.ui.helpers import click, press
+    from tests.ui.test_session_gui import _button, on_next_modal
+
+    d = dialog(qtbot, protocol_path=str(SHORT), out_dir="sessions")
+    d.show()
+    qtbot.waitUntil(d.isActiveWindow)
+    assert d.out_dir.text() == str(Path.cwd() / "sessions"), "an absolute data folder"
+    d.participant.setText("P11")
+    d.out_dir.setText(str(tmp_path))
+    on_next_modal(qtbot, lambda box: click(qtbot, _button(box, "No")))
+    press(d, Qt.Key.Key_Escape)
+    assert d.isVisible() and d.participant.text() == "P11", "Esc + No keeps what was typed"
+    click(qtbot, d.start_button)
+    assert d.resolved is None and "wrist" in d.problems.text(), "no silent default wrist side"
+    d.wrist_side.setCurrentText("left")
+    click(qtbot, d.start_button)
+    assert d.resolved is not None and d.resolved.fit.wrist_side == "left"
+    assert [b.text() for b in d.buttons.buttons()].count("Resume session") == 0
