@@ -138,6 +138,7 @@ def test_without_participant_and_protocol_the_start_dialog_comes_first(tmp_path,
         dialog.participant.setText("P11")
         dialog.protocol.setText(str(ROOT / "tests" / "ui" / "short.yaml"))
         dialog.check_protocol()
+        dialog.wrist_side.setCurrentText("right")  # the dialog has no silent default
         dialog.accept()
         return QDialog.DialogCode.Accepted if dialog.resolved else QDialog.DialogCode.Rejected
 
