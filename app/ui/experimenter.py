@@ -1,15 +1,19 @@
 """The experimenter's window: the session tree, the commands, live plots, status and notes.
 
-Keys (also on the buttons): Space/Enter start the selected trial, A abort (asks for the reason),
-S skip, R repeat, Esc E-STOP (always, anywhere in the application), Ctrl+Q quit (asks first when a
-trial runs). A red banner appears when the control process stops answering.
+Keys (also on the buttons): Space/Enter start the selected trial (after a 3-2-1 countdown), A abort
+(at once; asks for the reason afterwards), S skip, R repeat, Esc E-STOP (always, anywhere in the
+application; it latches until Ctrl+E re-arms, after a confirmation), Ctrl+Q quit (asks first when a
+trial runs). A red banner appears when the control process stops answering or the E-STOP holds.
 """
 
 from __future__ import annotations
 
+import contextlib
+
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QCloseEvent
 from PySide6.QtWidgets import (
+    QApplication,
     QHBoxLayout,
     QLabel,
     QMainWindow,
@@ -21,7 +25,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.ui import dialogs, theme
-from app.ui.keys import EscapeFilter, add_shortcuts
+from app.ui.keys import EscapeFilter, NotesFocus, add_shortcuts
 from app.ui.live_plots import LivePlots
 from app.ui.runner import SessionRunner
 from app.ui.session_tree import SessionTree
@@ -42,6 +46,17 @@ class ExperimenterWindow(QMainWindow):
         self.banner.setStyleSheet(theme.BANNER_STYLE)
         self.banner.setWordWrap(True)
         self.banner.hide()
+        self.estop_banner = QLabel("E-STOP — the rig holds its safe state; no trial starts until you re-arm "
+                                   "(check the participant and the rig, then Re-arm… / Ctrl+E)")
+        self.estop_banner.setStyleSheet(theme.BANNER_STYLE)
+        self.estop_banner.setWordWrap(True)
+        self.estop_banner.hide()
+        self.countdown_label = QLabel("")
+        self.countdown_label.setStyleSheet(theme.COUNTDOWN_STYLE)
+        self.countdown_label.hide()
+        self.done_banner = QLabel("")
+        self.done_banner.setStyleSheet(theme.DONE_STYLE)
+        self.done_banner.hide()
         self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · "
                              f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
@@ -49,7 +64,8 @@ class ExperimenterWindow(QMainWindow):
         self.tree = SessionTree(r.model, r.select)
         self.notes_label = QLabel("Notes (saved with the next trial)")
         self.notes = QPlainTextEdit()
-        self.notes.setPlaceholderText("anything worth keeping about this trial — saved in its recording")
+        self.notes.setPlaceholderText("click here to type notes about this trial — saved in its recording; "
+                                      "Tab or a click elsewhere gives the keys back")
         self.notes.setMaximumHeight(110)
         self.notes.textChanged.connect(lambda: r.set_notes(self.notes.toPlainText()))
         left = QWidget()
@@ -77,6 +93,8 @@ class ExperimenterWindow(QMainWindow):
                                 ("abort", "■ Abort…  [A]", "abort the running trial; asks for the reason (A)"),
                                 ("skip", "Skip  [S]", "skip the selected trial (S)"),
                                 ("repeat", "↻ Repeat  [R]", "select the last trial again to re-run it (R)"),
+                                ("rearm", "Re-arm…  [Ctrl+E]", "after an E-STOP: confirm that trials may start "
+                                 "again (Ctrl+E)"),
                                 ("quit", "Quit  [Ctrl+Q]", "end the session and close the file (Ctrl+Q)")):
             b = QPushButton(text)
             b.setToolTip(tip)
@@ -85,6 +103,10 @@ class ExperimenterWindow(QMainWindow):
             bar.addWidget(b)
             self.buttons[name] = b
         bar.addStretch(1)
+        self.keys_cue = QLabel("")
+        self.keys_cue.setWordWrap(True)
+        self.keys_cue.setMaximumWidth(420)
+        bar.addWidget(self.keys_cue)
         self.estop_button = QPushButton("E-STOP  [Esc]")
         self.estop_button.setStyleSheet(theme.ESTOP_STYLE)
         self.estop_button.setToolTip("emergency stop: the rig goes to its safe state within one tick (Esc)")
@@ -95,14 +117,22 @@ class ExperimenterWindow(QMainWindow):
         central = QWidget()
         v = QVBoxLayout(central)
         v.addWidget(self.banner)
+        v.addWidget(self.estop_banner)
+        v.addWidget(self.countdown_label)
+        v.addWidget(self.done_banner)
         v.addWidget(self.header)
         v.addWidget(split, 1)
         v.addLayout(bar)
         self.setCentralWidget(central)
         self.resize(1760, 990)
+        self.notes_focus = NotesFocus(self.notes, central, self)
+        self.notes_focus.install()
+        central.setFocus()
+        QApplication.instance().focusChanged.connect(self._focus_changed)
+        self._focus_changed()
 
         actions = {"start": self.on_start, "abort": self.on_abort, "skip": r.skip, "repeat": r.repeat,
-                   "quit": self.on_quit}
+                   "rearm": self.on_rearm, "quit": self.on_quit}
         for name, fn in actions.items():
             self.buttons[name].clicked.connect(fn)
         self.estop_button.clicked.connect(self.on_estop)
@@ -120,7 +150,10 @@ class ExperimenterWindow(QMainWindow):
         r.recording_failed.connect(self.show_banner)
         r.frame_done.connect(self._frame)
         r.finished.connect(self._finished)
+        r.countdown.connect(self._countdown)
+        r.latch_changed.connect(self._latch)
         self._frames = 0
+        self._filters_removed = False
         self.refresh()
 
     # ---- actions ---------------------------------------------------------------------------------
@@ -128,15 +161,22 @@ class ExperimenterWindow(QMainWindow):
         self.runner.start_selected()
 
     def on_abort(self) -> None:
+        """Abort at once (the ramp out starts now), then ask why; a countdown is just cancelled."""
         r = self.runner
-        if not r.running:
+        i = r.abort_now()
+        if i is None:
             return
-        key = r.plan.trials[r.model.running].key
-        reason = dialogs.ask_abort_reason(self, key)
-        if reason and r.running:
-            r.abort(reason)
+        reason = dialogs.ask_abort_reason(self, r.plan.trials[i].key)
+        if reason:
+            r.set_abort_reason(i, reason)
+
+    def on_rearm(self) -> None:
+        r = self.runner
+        if r.latched and dialogs.confirm_rearm(self, r.link.estop_reason or "E-STOP pressed"):
+            r.rearm()
 
     def on_estop(self) -> None:
+        self.notes_focus.give_back()
         self.runner.estop()
         self.statusBar().showMessage("E-STOP sent", 15000)
 
@@ -149,11 +189,24 @@ class ExperimenterWindow(QMainWindow):
             key = r.plan.trials[r.model.running].key
             if not dialogs.confirm_quit(self, key):
                 return
+        else:
+            left = [t.spec.key for t in r.model.trials if t.status != "completed"]
+            if left and not dialogs.confirm_quit_idle(self, left):
+                return
         r.request_quit()
+
+    def _focus_changed(self, *_args) -> None:
+        if self.notes_focus.typing:
+            self.keys_cue.setText("⌨ <b>typing into Notes</b> — Tab or a click elsewhere gives the keys back "
+                                  "(Esc is still E-STOP)")
+            self.keys_cue.setStyleSheet("QLabel { color: #e65100; }")
+        else:
+            self.keys_cue.setText("⌨ keys: Space start · A abort · S skip · R repeat · Esc E-STOP")
+            self.keys_cue.setStyleSheet("QLabel { color: #2e7d32; }")
 
     def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 (Qt's name)
         if self.runner.closed:
-            self.escape.remove()
+            self._remove_filters()
             event.accept()
             return
         event.ignore()
@@ -165,10 +218,17 @@ class ExperimenterWindow(QMainWindow):
         m = r.model
         self.tree.refresh()
         ok = r.link_ok and not r.closed
-        self.buttons["start"].setEnabled(ok and m.can_start)
-        self.buttons["abort"].setEnabled(ok and r.running)
-        self.buttons["skip"].setEnabled(ok and m.can_skip)
-        self.buttons["repeat"].setEnabled(ok and m.can_repeat)
+        self.buttons["start"].setEnabled(ok and r.can_start)
+        self.buttons["abort"].setEnabled(ok and (r.running or r.counting is not None))
+        self.buttons["skip"].setEnabled(ok and r.can_skip)
+        self.buttons["repeat"].setEnabled(ok and r.can_repeat)
+        self.buttons["rearm"].setEnabled(r.latched and not r.closed)
+        self.estop_banner.setVisible(r.latched and not r.closed)
+        complete = m.all_completed() and m.running is None
+        if complete:
+            self.done_banner.setText(f"Session complete — all {len(m.trials)} trials completed. "
+                                     "Quit (Ctrl+Q) closes the file; Repeat (R) runs a trial again.")
+        self.done_banner.setVisible(complete)
         if m.running is None and m.selected is not None:
             self.buttons["start"].setText(f"▶ Start {m.trials[m.selected].spec.trial}  [Space]")
         else:
@@ -179,7 +239,16 @@ class ExperimenterWindow(QMainWindow):
         self.banner.show()
         self.refresh()
 
+    def _countdown(self, index: int, left: int) -> None:
+        key = self.runner.plan.trials[index].key
+        self.countdown_label.setText(f"{key} starts in {left} …  (A cancels · Esc E-STOP)")
+        self.countdown_label.setVisible(left > 0)
+
+    def _latch(self, latched: bool) -> None:  # noqa: ARG002
+        self.refresh()
+
     def _trial_started(self, index: int) -> None:
+        self.statusBar().clearMessage()  # "E-STOP sent", "skipped …" belong to what came before
         spec = self.runner.plan.trials[index]
         self.plots.configure(spec)
         self.status.add_trial_header(spec.key)
@@ -199,4 +268,13 @@ class ExperimenterWindow(QMainWindow):
 
     def _finished(self, code: int) -> None:  # noqa: ARG002
         self.refresh()
+        self._remove_filters()
+
+    def _remove_filters(self) -> None:
+        if self._filters_removed:
+            return
+        self._filters_removed = True
         self.escape.remove()
+        self.notes_focus.remove()
+        with contextlib.suppress(RuntimeError, TypeError):
+            QApplication.instance().focusChanged.disconnect(self._focus_changed)
