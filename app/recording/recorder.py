@@ -309,6 +309,13 @@ class SessionRecorder:
 
     # ---- file access ------------------------------------------------------------------------
 
+    def annotate_trial(self, group: str, attrs: dict[str, object]) -> None:
+        """Set attributes of a trial group that has ended (e.g. the abort reason typed afterwards)."""
+        g = self._file()[group]
+        for name, value in attrs.items():
+            g.attrs[name] = value
+        self._flush()
+
     def _file(self) -> h5py.File:
         if self._f is None:
             raise RecorderError(f"{self.path}: the recorder is closed; reopen it with SessionRecorder.open_existing")

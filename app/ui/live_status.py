@@ -20,7 +20,7 @@ LATE_TICK_S = 0.001
 MAX_EVENTS = 500
 
 
-LIFECYCLE_KINDS = frozenset({"ramp_in", "ramp_out"})
+LIFECYCLE_KINDS = frozenset({"ramp_in", "ramp_out", "lifecycle:ramp_in", "lifecycle:ramp_out"})
 """Events the loop reports through the safety channel that are the trial's normal life, not safety
 events: listed quietly, never counted (issue 12 item 8)."""
 
@@ -49,7 +49,7 @@ class SafetyLine:
 
     @property
     def lifecycle(self) -> bool:
-        return self.kind in LIFECYCLE_KINDS
+        return self.kind in LIFECYCLE_KINDS or self.kind.startswith("lifecycle:")
 
     def text(self) -> str:
         return f"{self.t_s:7.2f} s  {self.kind}: {self.detail}"

@@ -98,7 +98,4 @@ class RecorderThread:
         rec = self.sink.recorder
         if group is None or rec.closed:
             return
-        g = rec._file()[group]  # noqa: SLF001 - the recorder's open file; a finished group's attributes
-        for name, value in item.attrs.items():
-            g.attrs[name] = value
-        rec._flush()  # noqa: SLF001
+        rec.annotate_trial(group, item.attrs)

@@ -8,6 +8,7 @@ import numpy as np
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QApplication
 
+from app.core.controller import RAMP_IN_EVENT
 from app.recording.schema import ROW_FIELDS
 from app.runtime.stream import HeelStrike, Safety
 from app.ui.live_buffer import COL
@@ -41,7 +42,7 @@ def test_lifecycle_lines_are_listed_not_counted_and_the_list_shows_the_newest(qt
     panel.resize(380, 300)
     panel.show()
     live = LiveTrial()
-    live.on_record(Safety(0, 0.0, "ramp_in", "ramping in over 0.5 s"))
+    live.on_record(Safety(0, 0.0, RAMP_IN_EVENT, "ramping in over 0.5 s"))
     for k in range(40):
         panel.add_event(SafetyLine("t", 0.01 * k, "rate_limit", f"motor {k % 3} command rate limited " * 3))
     panel.add_event(SafetyLine("t", 1.0, "ramp_out", "end of trial"))
