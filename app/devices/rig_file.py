@@ -38,6 +38,7 @@ from app.protocol.schema import (
     read_text,
     require_map,
 )
+from app.protocol.textfile import PROTOCOL_MAX_BYTES, InputFileError, read_text_file
 from app.protocol.yamltree import YMap, YNode, YScalar, parse_tree
 
 RIGS_DIR = Path(__file__).resolve().parents[2] / "rigs"
@@ -80,12 +81,10 @@ def check_rig(path: str | Path) -> list[str]:
 def _compile(path: Path) -> tuple[Rig | None, list[str]]:
     report = Report(str(path))
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        report.add(1, "rig", f"cannot read the file: {exc.strerror or exc}; give a rig file (rigs/*.yaml)")
-        return None, report.messages
-    except UnicodeDecodeError:
-        report.add(1, "rig", "the file is not UTF-8 text; save it as UTF-8")
+        text = read_text_file(path, PROTOCOL_MAX_BYTES, "a rig file (rigs/*.yaml)")
+    except InputFileError as exc:
+        hint = "; give a rig file (rigs/*.yaml)" if str(exc).startswith("cannot read") else ""
+        report.add(exc.line, "rig", f"{exc}{hint}")
         return None, report.messages
     try:
         rig = _compile_text(text, path, report)
@@ -106,6 +105,8 @@ def _compile_text(text: str, path: Path, r: Report) -> Rig | None:
     tree, problems = parse_tree(text)
     for p in problems:
         r.add(p.line, p.path, p.text)
+    if tree is None and problems:
+        return None
     if not isinstance(tree, YMap):
         r.add(1 if tree is None else tree.line, "rig", "must be a mapping with rig, backend, device and "
                                                        "(for udp) link and calibration")

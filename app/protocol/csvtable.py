@@ -23,11 +23,15 @@ from pathlib import Path
 
 from app.core.vocabulary import XAxis
 from app.protocol.spec import TableTrajectory
+from app.protocol.textfile import CSV_MAX_BYTES, InputFileError, read_text_file
 
 TABLE_X_AXES: tuple[str, ...] = (str(XAxis.GAIT), str(XAxis.STANCE))
 HEADER = "pct,wrist_deg"
 MAX_PROBLEMS_PER_FILE = 10
 _X_AXIS_RE = re.compile(r"^#\s*x_axis\s*:\s*(.*?)\s*$")
+_NUMBER_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?", re.ASCII)
+"""A plain decimal number (exponent allowed); not `1_0`, `0x10`, other scripts' digits, `nan`."""
+_NOT_FINITE = ("nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "+infinity", "-infinity")
 
 
 @dataclass(frozen=True)
@@ -47,11 +51,11 @@ def read_table(path: Path, shown: str) -> tuple[LoadedTable | None, list[str]]:
     Each problem reads `SHOWN line N: what is wrong; what is allowed`.
     """
     try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        return None, [f"{shown} is not UTF-8 text; save it as a plain UTF-8 CSV"]
-    except OSError as exc:
-        return None, [f"cannot read {shown}: {exc.strerror or exc}"]
+        text = read_text_file(path, CSV_MAX_BYTES, "a trajectory CSV (trajectories/*.csv)")
+    except InputFileError as exc:
+        if exc.not_utf8:
+            return None, [f"{shown} is not UTF-8 text; save it as a plain UTF-8 CSV"]
+        return None, [f"{shown}: {exc}"]
     return parse_table(text, path.name, shown)
 
 
@@ -125,11 +129,13 @@ def _parse_row(line: str, number: int, shown: str, problems: list[str]) -> tuple
         return None
     values: list[float] = []
     for column, cell in zip(("pct", "wrist_deg"), cells, strict=True):
-        try:
-            value = float(cell)
-        except ValueError:
+        if cell.lower() in _NOT_FINITE:
+            problems.append(f"{shown} line {number}: {column} is {cell}; every value must be a finite number")
+            return None
+        if not _NUMBER_RE.fullmatch(cell):
             problems.append(f"{shown} line {number}: {column} {cell!r} is not a number")
             return None
+        value = float(cell)
         if not math.isfinite(value):
             problems.append(f"{shown} line {number}: {column} is {cell}; every value must be a finite number")
             return None

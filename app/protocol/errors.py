@@ -5,6 +5,9 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
+MAX_MESSAGES = 50
+"""At most this many messages per file, then a count of the rest (a file of junk is not 600 000 lines)."""
+
 
 class ProtocolError(Exception):
     """A protocol is invalid. `messages` holds every problem, each `FILE:LINE: field.path: what to fix`."""
@@ -30,8 +33,16 @@ class Report:
 
     @property
     def messages(self) -> list[str]:
-        """All messages, ordered by line (stable for messages on the same line)."""
-        return [m for _, m in sorted(self._items, key=lambda item: item[0])]
+        """The messages ordered by line (stable for messages on the same line): at most `MAX_MESSAGES`,
+        then one located line counting the rest."""
+        ordered = sorted(self._items, key=lambda item: item[0])
+        if len(ordered) <= MAX_MESSAGES:
+            return [m for _, m in ordered]
+        rest = len(ordered) - MAX_MESSAGES
+        line = ordered[MAX_MESSAGES][0]
+        return [m for _, m in ordered[:MAX_MESSAGES]] + [
+            f"{self.file}:{line}: protocol: ... and {rest} more problems from here on (only the first "
+            f"{MAX_MESSAGES} are shown); fix these and check again"]
 
     def __bool__(self) -> bool:
         return bool(self._items)

@@ -52,6 +52,7 @@ from app.protocol.schema import (
     require_map,
 )
 from app.protocol.spec import KINDS, X_AXES, Plan, TrialSpec
+from app.protocol.textfile import PROTOCOL_MAX_BYTES, InputFileError, read_text_file
 from app.protocol.trajref import TrajectoryReader
 from app.protocol.yamltree import YList, YMap, YNode, parse_tree
 
@@ -91,12 +92,9 @@ def _compile(path: str | Path, device: DeviceParams | None = None) -> tuple[Plan
     report = Report(shown)
     file = Path(path)
     try:
-        text = file.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        report.add(1, "protocol", "the file is not UTF-8 text; save it as UTF-8")
-        return None, report.messages
-    except OSError as exc:
-        report.add(1, "protocol", f"cannot read the file: {exc.strerror or exc}")
+        text = read_text_file(file, PROTOCOL_MAX_BYTES, "a protocol file (protocols/*.yaml)")
+    except InputFileError as exc:
+        report.add(exc.line, "protocol", str(exc))
         return None, report.messages
     try:
         plan = _compile_text(text, file, shown, report, device or DeviceParams())
@@ -123,6 +121,8 @@ def _compile_text(text: str, file: Path, shown: str, report: Report, device: Dev
     for problem in problems:
         report.add(problem.line, problem.path, problem.text)
     if tree is None:
+        if problems:
+            return None
         report.add(1, "protocol", "the file is empty; a protocol needs name, description and blocks")
         return None
     if not isinstance(tree, YMap):
