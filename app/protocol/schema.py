@@ -16,8 +16,9 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from app.core.benchtop import BENCHTOP_MODES
-from app.core.params import DeviceParams, Gains, ParameterError
+from app.core.params import DeviceParams, Fit, Gains, ParameterError
 from app.core.vocabulary import Posture
+from app.protocol.bounds import out_of_bounds
 from app.protocol.errors import Report, did_you_mean, one_of
 from app.protocol.spec import MODES
 from app.protocol.yamltree import YList, YMap, YNode, YScalar
@@ -196,7 +197,31 @@ def read_overrides(node: YNode, line: int, path: str, report: Report,
         if value is not INVALID:
             out[key] = Setting(value, key_line, key_path)
     bad = check_params(cls, out, report)
+    if cls is DeviceParams:
+        for key, s in out.items():
+            problem = None if key in bad else out_of_bounds(key, s.value)
+            if problem:
+                report.add(s.line, s.path, problem)
+                bad.add(key)
+        if not bad:
+            bad = _check_fit(out, report)
     return {k: s for k, s in out.items() if k not in bad}
+
+
+def _check_fit(settings: dict[str, Setting], report: Report) -> set[str]:
+    """The digits must leave room for the default fit (`Fit()`: 0.08 m overall height) — else every
+    run with this device would fail at its start. Reported at the shorter digit's line."""
+    lengths = {k: settings[k] for k in ("heel_length_m", "toe_length_m") if k in settings}
+    if not lengths:
+        return set()
+    try:
+        Fit().validate_against(DeviceParams(**{k: s.value for k, s in lengths.items()}))
+        return set()
+    except ParameterError as exc:
+        key = min(lengths, key=lambda k: lengths[k].value)
+        report.add(lengths[key].line, lengths[key].path, f"{lengths[key].value:g} m leaves no room for the "
+                                                         f"default fit ({strip_field(str(exc))})")
+        return {key}
 
 
 def check_params(cls: type[Gains] | type[DeviceParams], settings: dict[str, Setting], report: Report,
