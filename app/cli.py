@@ -14,6 +14,7 @@ interrupted; 130 stopped by Ctrl+C.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from app.compiled import use_fresh_build
@@ -134,14 +135,42 @@ def cmd_validate(paths: list[str]) -> int:
     return EXIT_OK
 
 
+def _path_problem(args: argparse.Namespace) -> str | None:
+    """The first bad path among a command's arguments (see app/cli_paths.py), or None."""
+    from app.cli_paths import input_file_problem, out_dir_problem
+
+    checks: list[str | None] = []
+    if args.command == "run":
+        if args.protocol:
+            checks.append(input_file_problem("", args.protocol, "a protocol file (protocols/*.yaml)"))
+        if args.rig and ("/" in args.rig or os.path.exists(args.rig)):
+            checks.append(input_file_problem("--rig ", args.rig, "a rig file (rigs/*.yaml)"))
+        if args.resume:
+            checks.append(input_file_problem("--resume ", args.resume, "a session file (.h5) of teleop run"))
+    if args.command == "gui":
+        if args.protocol:
+            checks.append(input_file_problem("--protocol ", args.protocol, "a protocol file (protocols/*.yaml)"))
+        if args.resume:
+            checks.append(input_file_problem("--resume ", args.resume, "a session file (.h5) of teleop run"))
+    if args.command in ("run", "gui", "demo") and not getattr(args, "resume", None):
+        checks.append(out_dir_problem("--out", args.out))
+    return next((c for c in checks if c), None)
+
+
 def main(argv: list[str] | None = None) -> int:
+    import errno
+
     try:
         return _main(argv)
     except BrokenPipeError:  # `teleop validate ... | head`: the reader left, nothing to report
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
+    except OSError as exc:  # a bad path no check caught: one line, not a traceback
+        if exc.errno == errno.ENOSPC:  # a full disk is the recorder's to report (exit 3)
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"teleop: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 def _main(argv: list[str] | None) -> int:
@@ -154,6 +183,10 @@ def _main(argv: list[str] | None) -> int:
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
+        return EXIT_BAD_INPUT
+    problem = _path_problem(args)
+    if problem:
+        print(f"teleop {args.command}: error: {problem}", file=sys.stderr)
         return EXIT_BAD_INPUT
     if args.command == "validate":
         return cmd_validate(args.protocols)

@@ -229,6 +229,15 @@ def analyze_main(argv: list[str]) -> int:
     def progress(msg: str) -> None:
         print(f"{PROG}: {msg}", file=sys.stderr, flush=True)
 
+    from app.cli_paths import input_file_problem, out_dir_problem
+
+    problem = next((p for p in [
+        *(input_file_problem("", s, "a session file (.h5) that `teleop run` wrote") for s in args.sessions),
+        input_file_problem("--thresholds ", args.thresholds, "a YAML or JSON file") if args.thresholds else None,
+        out_dir_problem("--out", args.out) if args.out else None] if p), None)
+    if problem:
+        print(f"{PROG}: error: {problem}", file=sys.stderr)
+        return 2
     try:
         thresholds = load_thresholds(args.thresholds)
         if len(args.sessions) > 1:
