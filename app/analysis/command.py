@@ -232,13 +232,18 @@ def analyze_main(argv: list[str]) -> int:
     from app.cli_paths import input_file_problem, out_dir_problem
 
     problem = next((p for p in [
-        *(input_file_problem("", s, "a session file (.h5) that `teleop run` wrote") for s in args.sessions),
+        *(input_file_problem("", s, "a session file (.h5) that `teleop run` wrote") for s in args.sessions
+          if os.path.lexists(s)),  # a missing file: the reader's own message
         input_file_problem("--thresholds ", args.thresholds, "a YAML or JSON file") if args.thresholds else None,
         out_dir_problem("--out", args.out) if args.out else None] if p), None)
     if problem:
         print(f"{PROG}: error: {problem}", file=sys.stderr)
         return 2
     try:
+        from app.analysis.inputs import check_session_data
+
+        for session in args.sessions:
+            check_session_data(session)
         thresholds = load_thresholds(args.thresholds)
         if len(args.sessions) > 1:
             multi = run_multi_analysis(args.sessions, args.out, thresholds, progress)
