@@ -172,7 +172,13 @@ def test_host_killed_the_emulator_disables_its_drives_within_its_watchdog(tmp_pa
     emu = emulator("--seed", "6")  # free-running: the watchdog counts the target's ticks
     proc = host(write(tmp_path, "s.yaml", seated(30)), emu.rig, tmp_path / "out")
     try:
-        emu.wait_for(r"drives enabled", 30.0)
+        try:
+            emu.wait_for(r"drives enabled", 30.0)
+        except AssertionError as err:  # say why the host stopped before arming
+            if proc.poll() is None:
+                proc.kill()
+            _, errs = proc.communicate(timeout=30)
+            raise AssertionError(f"{err}\nhost exit {proc.returncode}:\n{errs[-2000:]}") from None
         proc.send_signal(signal.SIGKILL)
         proc.wait(10)
         line = emu.wait_for(r"drives disabled.*watchdog", 5.0)
