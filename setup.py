@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import shutil
 import sys
 from pathlib import Path
 
 from setuptools import setup
 from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
 
@@ -61,4 +63,21 @@ def _extensions() -> list:
     return exts
 
 
-setup(ext_modules=_extensions(), cmdclass={"build_ext": OptionalBuildExt})
+SHIPPED = ("protocols", "trajectories", "rigs")
+"""Folders beside the package that a wheel carries inside it (app/shipped.py finds them either way)."""
+
+
+class BuildPyWithShipped(build_py):
+    """A wheel gets the shipped protocols, trajectories and rig files as `app/_shipped/<name>/`; an
+    editable install reads them from the checkout instead."""
+
+    def run(self) -> None:
+        super().run()
+        if getattr(self, "editable_mode", False):
+            return
+        for name in SHIPPED:
+            target = Path(self.build_lib) / "app" / "_shipped" / name
+            shutil.copytree(ROOT / name, target, dirs_exist_ok=True)
+
+
+setup(ext_modules=_extensions(), cmdclass={"build_ext": OptionalBuildExt, "build_py": BuildPyWithShipped})

@@ -94,9 +94,10 @@ def has_screen() -> bool:
 
 def cmd_demo(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     """The demo protocol: the GUI on a screen, else a headless run followed by its analysis."""
-    from pathlib import Path
 
-    demo = str(Path(__file__).resolve().parents[1] / "protocols" / "demo.yaml")
+    from app.shipped import shipped_dir
+
+    demo = str(shipped_dir("protocols") / "demo.yaml")
     if not args.headless and has_screen():
         return _main(["gui", "--backend", "sim", "--protocol", demo, "--out", args.out, "--seed", str(args.seed)])
     print("no screen: running the demo headless (teleop run), then its analysis", file=sys.stderr)

@@ -40,8 +40,9 @@ from app.protocol.schema import (
 )
 from app.protocol.textfile import PROTOCOL_MAX_BYTES, InputFileError, read_text_file
 from app.protocol.yamltree import YMap, YNode, YScalar, parse_tree
+from app.shipped import shipped_dir
 
-RIGS_DIR = Path(__file__).resolve().parents[2] / "rigs"
+RIGS_DIR = shipped_dir("rigs")
 """The shipped rig files (`--rig loopback` is `rigs/loopback.yaml`)."""
 BACKEND_NAMES = ("sim", "udp")
 """Backends a rig file may name; a lab's own come from the `wrist_teleop.backends` entry points."""

@@ -20,8 +20,9 @@ from app.protocol.errors import Report, did_you_mean
 from app.protocol.schema import INVALID, check_keys, describe_type, join, read_number, read_positive
 from app.protocol.spec import SineTrajectory
 from app.protocol.yamltree import YMap, YNode, YScalar
+from app.shipped import shipped_dir
 
-TRAJECTORIES_DIR = Path(__file__).resolve().parents[2] / "trajectories"
+TRAJECTORIES_DIR = shipped_dir("trajectories")
 SINE_KEYS = ("amplitude_deg", "frequency_hz", "window_s", "offset_deg")
 SINE_MAX_FREQUENCY_HZ = 20.0
 """Above the 6 Hz walking content and the devices' bandwidth (paper Sec. IV); a typo guard."""

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from app.core.params import DeviceParams, Fit, Gains
 from app.protocol.spec import TableTrajectory, TrialSpec
 from app.runtime.clock import VirtualClock
 from app.runtime.memory import MemorySink
 from app.runtime.trial import StopRequest, TrialResult, run_trial
+from app.shipped import shipped_dir
 
-TRAJECTORIES = Path(__file__).resolve().parents[2] / "trajectories"
+TRAJECTORIES = shipped_dir("trajectories")
 
 
 def trajectory(name: str) -> TableTrajectory:
