@@ -75,7 +75,8 @@ blocks:
         b.close()
         ticks = res.n_ticks
         in_time = 1.0 - s["link_commands_missed"] / ticks
-        print(f"udp_link: {res.status} {ticks} ticks in {wall:.1f} s wall; real-time settings: {prio}")
+        print(f"udp_link: {res.status} {ticks} ticks in {wall:.1f} s wall; real-time settings: {prio}"
+              + (f"; reason: {res.reason}" if res.reason else ""))
         print(f"  round trip (target-measured): p50 {s['link_rtt_p50_ms']:.3f} ms, p99 {s['link_rtt_p99_ms']:.3f} ms, "
               f"p99.9 {s['link_rtt_p999_ms']:.3f} ms, max {s['link_rtt_max_ms']:.3f} ms (10 µs bins)")
         print(f"  commands in time: {100 * in_time:.3f} % ({s['link_commands_missed']:.0f} missed); sensor packets "

@@ -10,6 +10,7 @@ import signal
 import socket
 import struct
 import threading
+import time
 import zlib
 from pathlib import Path
 
@@ -196,13 +197,15 @@ def test_host_killed_the_emulator_disables_its_drives_within_its_watchdog(tmp_pa
 class FakeTarget:
     """A socket on 127.0.0.1 that answers HELLO with `reply(hello_seq) -> bytes` and then sends `then`."""
 
-    def __init__(self, reply, then: list[bytes] = ()):
+    def __init__(self, reply, then: list[bytes] = (), first_after_s: float = 0.0):
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
         self.sock.settimeout(0.2)
         self.closed = False
         self.port = self.sock.getsockname()[1]
         self.reply, self.then = reply, list(then)
+        self.first_after_s = first_after_s
+        """A slow target: its stream starts this long after the host's first command."""
         self.commands: list[bytes] = []
         self.thread = threading.Thread(target=self._serve, daemon=True)
         self.thread.start()
@@ -222,6 +225,7 @@ class FakeTarget:
                 continue
             self.commands.append(data)
             if len(self.commands) == 1:  # the stream starts when the host is listening for it
+                time.sleep(self.first_after_s)
                 for pkt in self.then:
                     self.sock.sendto(pkt, addr)
 
@@ -279,6 +283,23 @@ def test_no_target_is_a_clear_error(tmp_path):
 def _sensor(seq, tick, wrist_counts=100, status=0, ack=0):
     return wire.encode_sensor(wire.Sensor(seq, ack, tick, status, tick / 1000, wrist_counts, (0, 0, 0), (0, 0, 0),
                                           wire.RTT_NONE, (0.0, 0.0, 0.0), float("nan"), 0, 0, 0))
+
+
+def test_a_target_slower_than_the_link_timeout_to_send_its_first_packet_is_not_a_lost_link(tmp_path):
+    """Before the session's first sample nothing moves (the drives are off), so the host waits up to the
+    handshake timeout for it; the link timeout (20 ms) applies from then on. Before, a free-running
+    target that started its stream 21 ms after the handshake ended the trial `interrupted` at tick 1
+    (3 runs in 6 of `bench/udp_link.py --seconds 1`)."""
+    fake = FakeTarget(_ack(), then=[_sensor(1, 10, wrist_counts=100)], first_after_s=0.1)
+    b = UdpBackend(load_rig(fake.rig(tmp_path)))
+    try:
+        b.open()
+        b.set_condition("seated", "position")
+        s = b.read()
+    finally:
+        b.close()
+        fake.close()
+    assert s.counter == 10
 
 
 def test_corrupt_duplicate_and_out_of_order_packets_are_counted_and_never_used(tmp_path):

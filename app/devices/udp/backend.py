@@ -44,6 +44,9 @@ class UdpBackend(Backend):
         self.target = (link.target_address, link.target_port)
         self._deadline_s = link.sample_deadline_ms / 1000.0
         self._timeout_s = link.link_timeout_ms / 1000.0
+        self._first_wait_s = max(self._timeout_s, link.handshake_timeout_ms / 1000.0)
+        """How long the session's first sensor packet may take (nothing moves before it: the drives are
+        off); after it, `link_timeout_ms` without a packet is a lost link."""
         self._cal = rig.calibration
         self._sock: socket.socket | None = None
         self._buf = bytearray(2048)
@@ -225,7 +228,7 @@ class UdpBackend(Backend):
         now = time.perf_counter()
         if best is None:
             self._next_deadline = now + self._deadline_s
-            if now - self._last_rx < self._timeout_s and prev.counter < 0:
+            if now - self._last_rx < self._first_wait_s and prev.counter < 0:
                 # no sample yet this session: never hand out the placeholder; a command with the drives
                 # off makes a lockstep target send its next packet (a free-running one just keeps going)
                 self._tx_seq += 1
@@ -234,11 +237,12 @@ class UdpBackend(Backend):
                                                math.nan, self._posture, self._mode))
                 return self.read()
             self.stale += 1
-            if now - self._last_rx >= self._timeout_s:
+            limit_s = self._first_wait_s if prev.counter < 0 else self._timeout_s
+            if now - self._last_rx >= limit_s:
                 self._lost_at = now
                 self._lost_reason = (f"link lost: no packet from the target {self.target[0]}:{self.target[1]} "
-                                     f"for {1000 * (now - self._last_rx):.0f} ms (link timeout "
-                                     f"{1000 * self._timeout_s:g} ms)")
+                                     f"for {1000 * (now - self._last_rx):.0f} ms (link timeout {1000 * self._timeout_s:g} ms"
+                                     f"{'; the first packet may take ' + format(1000 * limit_s, 'g') + ' ms' if prev.counter < 0 else ''})")
                 raise LinkLost(self._lost_reason, prev)
             return prev
         self._last_rx = now
