@@ -92,15 +92,36 @@ def has_screen() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) or sys.platform in ("win32", "darwin")
 
 
+def screen_problem(timeout_s: float = 30.0) -> str | None:
+    """None when Qt can open the screen; else why not, in one line. Asked in a child process
+    (`app.ui.display_check`): Qt aborts the process it runs in when, say, its xcb libraries are missing."""
+    import subprocess
+
+    if not has_screen():
+        return "no screen (DISPLAY and WAYLAND_DISPLAY are unset, or Qt is set offscreen)"
+    try:
+        probe = subprocess.run([sys.executable, "-m", "app.ui.display_check"], capture_output=True, text=True,
+                               timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        return f"Qt did not open the screen within {timeout_s:g} s"
+    if probe.returncode == 0:
+        return None
+    lines = [ln for ln in probe.stderr.splitlines() if ln.strip()]
+    why = lines[0] if lines else f"exit code {probe.returncode}"
+    return (f"Qt cannot open the screen ({why}); on Debian/Ubuntu a lab PC needs libxcb-cursor0, "
+            "libxkbcommon-x11-0, libegl1 and libgl1")
+
+
 def cmd_demo(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     """The demo protocol: the GUI on a screen, else a headless run followed by its analysis."""
 
     from app.shipped import shipped_dir
 
     demo = str(shipped_dir("protocols") / "demo.yaml")
-    if not args.headless and has_screen():
+    problem = "--headless" if args.headless else screen_problem()
+    if problem is None:
         return _main(["gui", "--backend", "sim", "--protocol", demo, "--out", args.out, "--seed", str(args.seed)])
-    print("no screen: running the demo headless (teleop run), then its analysis", file=sys.stderr)
+    print(f"{problem}: running the demo headless (teleop run), then its analysis", file=sys.stderr)
     import contextlib
     import io
 
