@@ -27,18 +27,7 @@ from app.core.controller import Controller  # noqa: E402
 from app.core.params import Fit  # noqa: E402
 from app.devices.sim.backend import SimBackend  # noqa: E402 - imported before the clock starts (scipy)
 from app.runtime.dryrun import simulate, walking_spec  # noqa: E402
-
-
-class NullSink:
-    def record(self, rec) -> None:
-        pass
-
-    def rows_for(self, start):
-        return _drop
-
-
-def _drop(row) -> None:
-    pass
+from app.runtime.memory import NullSink  # noqa: E402
 
 
 class SensorTap:

@@ -9,7 +9,7 @@ through the real GUI wiring of `teleop gui` (`app.ui.main.build_gui`: session ru
 the participant's at 1920×1080). Prints, from the recorded file: the loop's lateness (median, p99,
 p99.9, max in ms), the share of ticks more than 1 ms late, the rows recorded vs expected; and the
 frame times of both windows (update + paint of their plots) and of the runner's poll-and-record step.
-DESIGN.md §7 budget: p99.9 ≤ 0.5 ms and < 0.01 % of ticks > 1 ms late over 5 minutes. Timing lives
+The budget (README, "Benchmarks"): p99.9 ≤ 0.5 ms and < 0.01 % of ticks > 1 ms late over 5 minutes. Timing lives
 here, never in tests.
 
 Also printed: the steal time of each vCPU during the run (/proc/stat: the host running something else

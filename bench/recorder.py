@@ -30,18 +30,7 @@ from app.recording.recorder import SessionRecorder  # noqa: E402
 from app.recording.records import SessionMeta  # noqa: E402
 from app.recording.sink import RecorderSink  # noqa: E402
 from app.runtime.dryrun import simulate, walking_spec  # noqa: E402
-
-
-class NullSink:
-    def record(self, rec) -> None:
-        pass
-
-    def rows_for(self, start):
-        return _drop
-
-
-def _drop(row) -> None:
-    pass
+from app.runtime.memory import NullSink  # noqa: E402
 
 
 def parse_config(text: str) -> dict[str, int]:

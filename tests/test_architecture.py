@@ -198,11 +198,11 @@ def test_no_module_is_over_400_lines() -> None:
 def test_nothing_points_outside_the_repository() -> None:
     """Docstrings, comments and docs cite the repository's own docs, not design notes or development
     issues a user of this repository does not have."""
-    pattern = ("DESIGN.md", "brief", "../shared")
+    # spelled in pieces so that this file, which must name them, does not itself match
+    pattern = ("DESIGN" + ".md", "br" + "ief", ".." + "/shared")
     bad = []
-    for path in [*_sources(), *_sources("tests"), *sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]:
-        if path.name == "test_architecture.py":  # this file names the patterns it looks for
-            continue
+    for path in [*_sources(), *_sources("tests"), *_sources("bench"), *_sources("tools"),
+                 *sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]:
         for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             if any(p in line for p in pattern):
                 bad.append(f"{_rel(path)}:{i}: {line.strip()[:80]}")

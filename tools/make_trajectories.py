@@ -10,7 +10,7 @@ Fukuchi C.A., Fukuchi R.K., Duarte M. (2018), PeerJ 6:e4640, doi:10.6084/m9.figs
 CC BY 4.0 (see trajectories/source/README.md). The paper (Welker et al., Sec. V-B) used Arnold et al.
 2013, which is CC BY-NC; this open dataset stands in for it.
 
-Outputs (wrist degrees, extension positive; DESIGN.md §2 sign conventions):
+Outputs (wrist degrees, extension positive; the README's sign conventions, "The control laws"):
 - passive_walking.csv      (gait)   position control, Eq. 1: wrist = ankle / alpha.
 - active_push_off.csv      (gait)   the same with a deeper, smooth push-off plantarflexion dip.
 - less_plantarflexion.csv  (stance) torque control, Eq. 3: wrist extension at push-off removes

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.recording.schema import ColumnDescriptor
-from app.runtime.stream import Record, RowWriter, TrialEnd, TrialStart
+from app.runtime.stream import Record, RowWriter, TrialEnd, TrialStart, drop_row
 
 
 class MemorySink:
@@ -40,3 +40,13 @@ class MemorySink:
             block = arr[:, c.offset] if c.width == 1 else arr[:, c.offset:c.offset + c.width]
             cols[c.name] = block.astype(bool) if c.kind == "bool" else block
         return cols
+
+
+class NullSink:
+    """A subscriber that keeps nothing (benchmarks time the loop without a consumer)."""
+
+    def record(self, rec: Record) -> None:
+        pass
+
+    def rows_for(self, start: TrialStart) -> RowWriter:
+        return drop_row

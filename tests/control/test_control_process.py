@@ -12,10 +12,6 @@ import time
 import numpy as np
 import pytest
 
-from app.compiled import use_fresh_build
-
-use_fresh_build()  # this module is also the entry point of the spawned fake GUI (no conftest there)
-
 from app.protocol.spec import SineTrajectory, TrialSpec
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, EStop, StartTrial
@@ -24,6 +20,7 @@ from app.runtime.control.process import EXIT_GUI_LOST
 from app.runtime.control.ring import TelemetryRing
 from app.runtime.memory import MemorySink
 from app.runtime.stream import Progress, Safety, TrialEnd, TrialStart
+from tests.control.stand_in_gui import fake_gui, gone
 
 TIMEOUT_S = 30.0
 WRIST = ROW_FIELDS.index("wrist_torque_cmd_nm")
@@ -161,29 +158,10 @@ def test_a_hung_gui_makes_the_loop_reach_zero_wrist_torque_and_exit(link_factory
     assert link._proc.exitcode == EXIT_GUI_LOST  # noqa: SLF001
 
 
-def _fake_gui(cfg: ControlConfig, trial: TrialSpec, out) -> None:
-    """A stand-in GUI process: runs a trial through ProcessControl and polls until it is killed."""
-    link = ProcessControl(cfg)
-    link.start()
-    link.send(StartTrial(0, trial))
-    out.put((link.ring_name, link.pid))
-    while True:
-        link.poll()
-        time.sleep(0.005)
-
-
-def _gone(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] in "ZX"
-    except FileNotFoundError:
-        return True
-
-
 def test_a_killed_gui_process_leaves_the_rig_at_zero_wrist_torque():
     ctx = mp.get_context("spawn")
     out = ctx.Queue()
-    gui = ctx.Process(target=_fake_gui, args=(config(heartbeat_timeout_s=0.5), spec(120.0), out))
+    gui = ctx.Process(target=fake_gui, args=(config(heartbeat_timeout_s=0.5), spec(120.0), out))
     gui.start()
     ring = None
     try:
@@ -196,7 +174,7 @@ def test_a_killed_gui_process_leaves_the_rig_at_zero_wrist_torque():
         os.kill(gui.pid, signal.SIGKILL)
         gui.join(TIMEOUT_S)
         deadline = time.monotonic() + TIMEOUT_S
-        while not _gone(control_pid):
+        while not gone(control_pid):
             assert time.monotonic() < deadline, "the control process outlived the GUI"
             time.sleep(0.005)
         tail = ring.last(20)

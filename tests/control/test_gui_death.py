@@ -9,39 +9,14 @@ import time
 
 import numpy as np
 
-from app.compiled import use_fresh_build
-
-use_fresh_build()  # this module is also the entry point of the spawned fake GUI
-
-from app.protocol.spec import SineTrajectory, TrialSpec  # noqa: E402
-from app.recording.schema import ROW_FIELDS  # noqa: E402
-from app.runtime.control.api import ControlConfig, StartTrial  # noqa: E402
-from app.runtime.control.client import ProcessControl  # noqa: E402
-from app.runtime.control.ring import TelemetryRing  # noqa: E402
+from app.protocol.spec import SineTrajectory, TrialSpec
+from app.recording.schema import ROW_FIELDS
+from app.runtime.control.api import ControlConfig
+from app.runtime.control.ring import TelemetryRing
+from tests.control.stand_in_gui import fake_gui, gone
 
 TIMEOUT_S = 30.0
 SAFE, WRIST = ROW_FIELDS.index("safe"), ROW_FIELDS.index("wrist_torque_cmd_nm")
-
-
-def fake_gui(cfg: ControlConfig, trial: TrialSpec, out, stderr_path: str) -> None:
-    """A stand-in GUI: the control process inherits its stderr (a file here), runs a trial, polls."""
-    fd = os.open(stderr_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
-    os.dup2(fd, 2)
-    link = ProcessControl(cfg)
-    link.start()
-    link.send(StartTrial(0, trial))
-    out.put((link.ring_name, link.pid))
-    while True:
-        link.poll()
-        time.sleep(0.005)
-
-
-def _gone(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] in "ZX"
-    except FileNotFoundError:
-        return True
 
 
 def test_a_killed_gui_reaches_the_safe_state_by_the_kernels_signal(tmp_path):
@@ -65,7 +40,7 @@ def test_a_killed_gui_reaches_the_safe_state_by_the_kernels_signal(tmp_path):
         os.kill(gui.pid, signal.SIGKILL)
         gui.join(TIMEOUT_S)
         deadline = time.monotonic() + TIMEOUT_S
-        while not _gone(control_pid):
+        while not gone(control_pid):
             assert time.monotonic() < deadline, "the control process outlived the GUI"
             time.sleep(0.005)
         rows = ring.last(ring.written)
