@@ -75,12 +75,20 @@ def test_P1_day2_wrist_error_is_1_to_2_5_deg(seed):
     assert 1.0 <= day2 <= 2.5
 
 
+FALSIFIED = ("preregistered prediction FAILED on its first run (seed 11: day 1 1.15 deg, day 2 2.11 deg): "
+             "the torque trials' stance-only wrist error is smaller than the position trials' whatever the "
+             "learning; kept as the record, not tuned to pass")
+
+
+@pytest.mark.xfail(reason=FALSIFIED, strict=False)
 @pytest.mark.parametrize("seed", SEEDS)
 def test_P2_day1_wrist_error_is_above_day2(seed):
     day1, day2 = two_days(seed, True)
     assert day1 > day2
 
 
+@pytest.mark.xfail(reason="depends on P2 (falsified): with day 1 below day 2 the control's bound is negative",
+                   strict=False)
 @pytest.mark.parametrize("seed", SEEDS)
 def test_P3_negative_control_without_learning_the_days_do_not_differ(seed):
     d1, d2 = two_days(seed, True)

@@ -32,11 +32,13 @@ def _hold_wrist(torque_nm: float, posture: str = "seated", seed: int = 1, **wris
 def test_a_haptic_torque_deflects_the_wrist_in_its_direction_by_about_tau_over_k_h() -> None:
     k_h = WristSimParams().human_stiffness_nm_per_rad
     for tau in (0.5, -0.5, 0.25):
-        got = _hold_wrist(tau, motor_noise_sd_deg=0.0)
+        # the impedance alone: no visual correction of the deflection (the participant would see it)
+        got = _hold_wrist(tau, motor_noise_sd_deg=0.0, visual_feedback_gain_per_s=0.0)
         assert got == pytest.approx(math.degrees(tau / k_h), rel=0.12, abs=0.1)
     # a stiffer (more co-contracted) wrist deflects less
-    assert _hold_wrist(0.5, motor_noise_sd_deg=0.0, human_stiffness_nm_per_rad=30.0) < 0.6 * _hold_wrist(
-        0.5, motor_noise_sd_deg=0.0)
+    assert _hold_wrist(0.5, motor_noise_sd_deg=0.0, human_stiffness_nm_per_rad=30.0,
+                       visual_feedback_gain_per_s=0.0) < 0.6 * _hold_wrist(
+        0.5, motor_noise_sd_deg=0.0, visual_feedback_gain_per_s=0.0)
 
 
 def test_wrist_torque_saturates_at_the_device_maximum_and_nan_gives_none() -> None:

@@ -163,6 +163,7 @@ class SimBackend(Backend):
         self.posture = posture
         self.mode = mode
         self._walking = posture == "walking"
+        self._person.set_walking(self._walking)
         self._standing = posture == "standing"
         loads = self._loads
         kg, cap = loads.set_posture(posture)
@@ -222,8 +223,8 @@ class SimBackend(Backend):
         p = self._prosthesis
         p.step(command.motor_angle_cmd_deg, ground)
         person = self._person
-        person.step()
         w = self._wrist
+        person.step(w.theta_rad, command.wrist_torque_cmd_nm)
         w.step(command.wrist_torque_cmd_nm, person)
         self._sensors.sample(w.theta_rad)
 

@@ -256,6 +256,36 @@ class WristSimParams:
     participant has learned the hand + device inertia; 0 = no internal model)."""
     intent_speed_max_deg_s: float = 600.0
     """Fastest intended wrist speed (assumption: ~10 rad/s, fast voluntary wrist movements)."""
+    visual_delay_s: float = 0.2
+    """Delay from the screen to a visually guided correction (literature: 150–250 ms visuomotor
+    delay of manual tracking, e.g. Miall et al. 1993; the middle of that range)."""
+    display_frame_rate_hz: float = 60.0
+    """The participant display's refresh rate (the GUI redraws at 60 Hz; a 40-inch screen, paper
+    Sec. V-B): what is seen is held between frames."""
+    visual_feedback_gain_per_s: float = 2.0
+    """Rate at which the error seen on the screen (target − wrist, both delayed) is integrated into a
+    correction of the aim (assumption: below 1/(2·visual_delay) = 2.5 /s, the stability limit of an
+    integrating correction through that delay)."""
+    visual_feedback_leak_s: float = 1.0
+    """Time constant with which that correction decays (assumption: corrections are not held forever)."""
+    ff_initial_skill_fraction: float = 0.6
+    """w on day 1 (naive): the fraction of the target the participant anticipates from the displayed
+    curve instead of chasing its delayed view (assumption: a naive person already reads the curve
+    ahead of the cursor partly). aim = w·target(now − reaction_lag) + (1 − w)·seen target + correction."""
+    ff_learning_rate_per_s: float = 1.0 / 300.0
+    """Learning rate of that anticipation while walking: dw/dt = rate·(1 − w) (assumption: a tracking
+    pattern is learned over 5–10 minutes of practice). Carried from trial to trial within a session
+    (one SimBackend = one participant). Only walking trials teach it: tracking while walking is the new
+    dual task (paper Sec. V-A: upper-extremity tracking is usually studied seated). 0 = no learning."""
+    prior_walking_practice_s: float = 0.0
+    """Walking-while-tracking practice before this session (e.g. day 1's 600 s before a day-2
+    session): w starts at 1 − (1 − ff_initial_skill_fraction)·exp(−rate·practice). 0 = naive (day 1)."""
+    haptic_use_max_fraction: float = 0.5
+    """Fraction of the felt haptic torque a fully trained participant counteracts in feed-forward
+    (assumption); it grows with w from 0 at ff_initial_skill_fraction: the haptic torque as a learned signal."""
+    motor_noise_speed_gain_s_per_deg: float = 0.004
+    """Signal-dependent motor noise: the noise innovations scale by 1 + gain·|planned speed| (Harris
+    and Wolpert 1998: noise grows with the motor command; assumption: ×2 at 250 °/s)."""
 
     def __post_init__(self) -> None:
         _check(self)
@@ -266,6 +296,11 @@ class WristSimParams:
         _require(self, "activation_tau_s", self.activation_tau_s > 0, "must be positive")
         _require(self, "internal_model_gain", self.internal_model_gain <= 2.0, "must be within 0–2")
         _require(self, "intent_speed_max_deg_s", self.intent_speed_max_deg_s > 0, "must be positive")
+        _require(self, "visual_delay_s", self.visual_delay_s <= 0.5, "must be within 0–0.5 s")
+        _require(self, "display_frame_rate_hz", self.display_frame_rate_hz > 0, "must be positive")
+        _require(self, "visual_feedback_leak_s", self.visual_feedback_leak_s > 0, "must be positive")
+        _require(self, "ff_initial_skill_fraction", self.ff_initial_skill_fraction <= 1.0, "must be within 0–1")
+        _require(self, "haptic_use_max_fraction", self.haptic_use_max_fraction <= 1.0, "must be within 0–1")
         _require(self, "torque_ripple_fraction", self.torque_ripple_fraction <= 0.2, "must be within 0–0.2")
 
     def joint_inertia_kg_m2(self, device: DeviceParams) -> float:

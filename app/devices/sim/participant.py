@@ -29,7 +29,11 @@ _RAD = math.pi / 180.0
 
 
 class Participant:
-    """The intent generator. `show_target` each tick, then `step` once per tick before the wrist."""
+    """The intent generator. `show_target` each tick, then `step` once per tick before the wrist.
+
+    One instance is one person for a whole session: its learned anticipation `skill` is carried from
+    trial to trial (the backend keeps it), and grows only while walking (`set_walking`).
+    """
 
     def __init__(self, params: WristSimParams, device: DeviceParams, joint_inertia_kg_m2: float,
                  noise: NormalStream) -> None:
@@ -39,10 +43,31 @@ class Participant:
         lag = max(0, round(params.reaction_lag_s / dt))
         self._shown = deque([0.0] * lag)
         """The targets shown over the last `lag` ticks, oldest first (a blank screen before)."""
+        delay = max(1, round(params.visual_delay_s / dt))
+        self._seen_target: deque[float] = deque([0.0] * delay)
+        self._seen_wrist: deque[float] = deque([0.0] * delay)
+        """What the screen showed `visual_delay_s` ago, oldest first: the view a correction acts on."""
+        self._frame_ticks = max(1, round(1.0 / (params.display_frame_rate_hz * dt)))
+        self._frame_count = 0
+        self._frame_target = 0.0
+        self._frame_wrist = 0.0
+        """The screen's current frame (held between refreshes)."""
+        self._fb_gain = params.visual_feedback_gain_per_s * dt
+        self._fb_keep = 1.0 - dt / params.visual_feedback_leak_s
+        self.correction_rad = 0.0
+        """The aim's correction integrated from the error seen on the screen."""
+        self._w0 = params.ff_initial_skill_fraction
+        self._learn = params.ff_learning_rate_per_s * dt
+        self.skill = 1.0 - (1.0 - self._w0) * math.exp(-params.ff_learning_rate_per_s
+                                                      * params.prior_walking_practice_s)
+        """w: the fraction of the target anticipated (learned while walking, carried across trials)."""
+        self._haptic_max = params.haptic_use_max_fraction
+        self._walking = False
         a = math.exp(-dt / params.motor_noise_tau_s)
         self._ou_a = a
         self._noise = noise.floats(params.motor_noise_sd_deg * _RAD * math.sqrt(1.0 - a * a))
         """The OU process's innovations, b·n with b = σ·√(1 − a²)."""
+        self._sdn = params.motor_noise_speed_gain_s_per_deg / _RAD
         self._ff_alpha = dt / (params.activation_tau_s + dt)
         self._j_ff = params.internal_model_gain * joint_inertia_kg_m2
         self._vmax = params.intent_speed_max_deg_s * _RAD
@@ -52,25 +77,62 @@ class Participant:
         self.target_rad = 0.0
         """What the screen shows now."""
         self.planned_rad = 0.0
-        """θ_d: the lagged target the participant aims for (before motor noise)."""
+        """θ_d: the aim (anticipated + seen target + correction) before motor noise."""
         self.noise_rad = 0.0
         self.intent_rad = 0.0
         """θ_d + n: the impedance's equilibrium angle this tick."""
         self.omega_d_rad_s = 0.0
         self.tau_ff_nm = 0.0
+        self.tau_haptic_ff_nm = 0.0
+        """The learned counter-torque to the felt haptic torque (part of tau_ff_nm)."""
 
     def show_target(self, wrist_target_deg: float) -> None:
         if wrist_target_deg - wrist_target_deg == 0.0:  # ignore NaN/inf: the screen keeps its last target
             self.target_rad = wrist_target_deg * _RAD
 
-    def step(self) -> None:
+    def set_walking(self, walking: bool) -> None:
+        """Whether this trial is walking: only then does the anticipation learn."""
+        self._walking = walking
+
+    def haptic_use(self) -> float:
+        """The fraction of the felt haptic torque counteracted now (0 when naive, max when fully trained)."""
+        w0 = self._w0
+        span = 1.0 - w0
+        if span <= 0.0:
+            return self._haptic_max
+        f = (self.skill - w0) / span
+        return self._haptic_max * (f if f > 0.0 else 0.0)
+
+    def step(self, wrist_rad: float = 0.0, tau_haptic_nm: float = 0.0) -> None:
+        """One tick: the screen (frame, delay), the aim, the noise. `wrist_rad`: the wrist angle the
+        screen shows; `tau_haptic_nm`: the exoskeleton's torque on the hand last tick (felt)."""
         shown = self._shown
         shown.append(self.target_rad)
         lagged = shown.popleft()  # shown `lag` ticks ago (the current target when lag = 0)
-        # the plan follows the lagged target, at most at vmax (it chases a jump of the target)
+        # the screen: a new frame every frame_ticks, seen visual_delay later
+        c = self._frame_count + 1
+        if c >= self._frame_ticks:
+            c = 0
+            self._frame_target = self.target_rad
+            self._frame_wrist = wrist_rad
+        self._frame_count = c
+        st = self._seen_target
+        sw = self._seen_wrist
+        st.append(self._frame_target)
+        sw.append(self._frame_wrist)
+        seen_t = st.popleft()
+        seen_w = sw.popleft()
+        corr = self._fb_keep * self.correction_rad + self._fb_gain * (seen_t - seen_w)
+        self.correction_rad = corr
+        w = self.skill
+        if self._walking and self._learn > 0.0:
+            w += self._learn * (1.0 - w)
+            self.skill = w
+        aim = w * lagged + (1.0 - w) * seen_t + corr
+        # the plan follows the aim, at most at vmax (it chases a jump of the target)
         inv_dt = self._inv_dt
         planned = self.planned_rad
-        v = (lagged - planned) * inv_dt
+        v = (aim - planned) * inv_dt
         vmax = self._vmax
         if v > vmax:
             v = vmax
@@ -78,11 +140,15 @@ class Participant:
             v = self._nvmax
         planned += v * self._dt
         acc = (v - self.omega_d_rad_s) * inv_dt
-        ff = self.tau_ff_nm
-        self.tau_ff_nm = ff + self._ff_alpha * (self._j_ff * acc - ff)
+        ff = self.tau_ff_nm - self.tau_haptic_ff_nm
+        ff = ff + self._ff_alpha * (self._j_ff * acc - ff)
+        h = -self.haptic_use() * tau_haptic_nm
+        self.tau_haptic_ff_nm = h
+        self.tau_ff_nm = ff + h
         self.omega_d_rad_s = v
         self.planned_rad = planned
-        n = self._ou_a * self.noise_rad + next(self._noise)
+        speed = v if v > 0.0 else -v
+        n = self._ou_a * self.noise_rad + next(self._noise) * (1.0 + self._sdn * speed)
         self.noise_rad = n
         x = planned + n
         r = self._range
