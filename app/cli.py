@@ -48,7 +48,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the rig file (rigs/*.yaml; e.g. rigs/loopback.yaml for the target emulator)")
     r.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
     r.add_argument("--participant", default="P00", metavar="ID")
-    r.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")
+    r.add_argument("--seed", type=int, default=0, help="seed of the simulated rig: draws the participant "
+                   "from the population and seeds the noise")
+    r.add_argument("--participant-state", default=None, metavar="FILE",
+                   help="the simulated participant's learning, read at the start (no file: naive) and "
+                   "written at the end (day 1 -> day 2 of one participant: same --seed, same FILE)")
     r.add_argument("--speed", default="max", help="max (default), realtime, or a factor of real time")
     r.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="run only this block or trial")
     r.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")

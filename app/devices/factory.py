@@ -21,18 +21,28 @@ class UnknownBackend(ValueError):
 
 
 def make_backend(name: str, *, seed: int = 0, device: DeviceParams | None = None, fit: Fit | None = None,
-                 sim_params: object | None = None, rig: object | None = None) -> Backend:
+                 sim_params: object | None = None, rig: object | None = None,
+                 draw_participant: bool = False) -> Backend:
     """The rig called `name`, not yet opened.
 
     `seed` seeds the simulated rig and participant; `device` is the device the protocol's trials run
     with (the physical constants and limits); `fit` the prosthetist's fit; `sim_params` replaces the
     simulated rig's identified parameters (`app.devices.sim.params.SimParams`), for experiments; `rig`
-    is the rig file (`app.devices.rig_file.Rig`), required by `udp`."""
+    is the rig file (`app.devices.rig_file.Rig`), required by `udp`. `draw_participant`: without
+    `sim_params`, the simulated participant is the one `seed` draws from the population
+    (app/devices/sim/population.py), as in `teleop run --seed N`; otherwise the default participant."""
     if name == "sim":
         from app.devices.sim.backend import SimBackend
         from app.devices.sim.params import SimParams
 
-        params = sim_params if isinstance(sim_params, SimParams) else SimParams()
+        if isinstance(sim_params, SimParams):
+            params = sim_params
+        elif draw_participant:
+            from app.devices.sim.population import draw_participant as draw
+
+            params = draw(seed)[0]
+        else:
+            params = SimParams()
         return SimBackend(seed=seed, device=device or DeviceParams(), fit=fit or Fit(), params=params)
     if name == "udp":
         from app.devices.rig_file import Rig

@@ -60,6 +60,9 @@ class SessionMeta:
     """The rig file used (`--rig`), empty for the built-in simulated rig."""
     rig_yaml: str = ""
     """That rig file's full text."""
+    participant_model_json: str = ""
+    """The simulated participant: the parameters its seed drew and what it had learned at the start
+    (JSON, app/runtime/participant_model.py); empty for hardware."""
     software_version: str = app.__version__
     start_time: str = field(default_factory=now_iso)
     """ISO 8601 with timezone; also names the file."""
@@ -85,6 +88,7 @@ class SessionMeta:
             "hot_path": self.hot_path,
             "rig_path": self.rig_path,
             "rig_yaml": self.rig_yaml,
+            "participant_model_json": self.participant_model_json,
         }
 
 

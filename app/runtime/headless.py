@@ -61,7 +61,7 @@ def _backend(name: str, seed: int, plan: Plan, fit: Fit, rig=None):  # noqa: ANN
 
     device = plan.trials[0].device if plan.trials else None
     try:
-        backend = make_backend(name, seed=seed, device=device, fit=fit, rig=rig)
+        backend = make_backend(name, seed=seed, device=device, fit=fit, rig=rig, draw_participant=True)
     except UnknownBackend as err:
         raise BadInput(f"--backend: {err}") from None
     connect = getattr(backend, "connect", None)
@@ -93,6 +93,15 @@ def prepare(args: argparse.Namespace):
         raise BadInput(f"--resume: {str(err).removeprefix('resume: ')}" if args.resume else str(err)) from None
     plan, fit = session.plan, session.fit
     backend = _backend(args.backend, session.seed, plan, fit, rig)
+    from app.runtime.participant_model import ParticipantStateError, load_learned_state, participant_model_json
+
+    state_path = getattr(args, "participant_state", None) or ""
+    try:
+        learned, taught_by = load_learned_state(backend, state_path, session.seed)
+    except ParticipantStateError as err:
+        backend.close()
+        raise BadInput(str(err)) from None
+    args.taught_by = taught_by
     # fsync protects against power loss; a kill -9 is survived either way (the page cache outlives the
     # process), so the as-fast-as-possible dry runs skip it
     fsync = args.speed != "max"
@@ -119,7 +128,9 @@ def prepare(args: argparse.Namespace):
                            fit_toe_offset_deg=fit.toe_offset_deg, fit_height_m=fit.height_m,
                            wrist_side=fit.wrist_side, realtime_priority="virtual",
                            hot_path=app.compiled.STATUS[1], rig_path=rig.path if rig is not None else "",
-                           rig_yaml=_read_text(rig.path) if rig is not None else "")
+                           rig_yaml=_read_text(rig.path) if rig is not None else "",
+                           participant_model_json=participant_model_json(args.backend, args.seed, learned,
+                                                                         state_path, taught_by))
         Path(args.out).mkdir(parents=True, exist_ok=True)
         recorder = SessionRecorder.create(args.out, meta, **options)
     except (RecorderError, SessionFileError, BadInput) as err:
@@ -198,6 +209,12 @@ def run_command(args: argparse.Namespace) -> int:
             failed = failed or str(err)
     finally:
         recorder.close()  # a no-op once closed
+        from app.runtime.participant_model import save_learned_state
+
+        not_saved = save_learned_state(backend, getattr(args, "participant_state", None) or "", seed,
+                                       getattr(args, "taught_by", []), plan.name)
+        if not_saved:
+            print(f"teleop run: {not_saved}", file=sys.stderr)
         for s, h in old.items():
             signal.signal(s, h)
     if failed or recorder.disk_full:

@@ -165,6 +165,12 @@ RECORDER_OPTIONS = {"write_interval_s": 0.1, "max_block_rows": 4000}
 holding the GIL, and shorter holds keep the GUI's frames (and heartbeat) flowing at `--speed 20`."""
 
 
+def _participant_json(backend: str, seed: int) -> str:
+    from app.runtime.participant_model import participant_model_json
+
+    return participant_model_json(backend, seed)
+
+
 def open_recorder(session: ResolvedSession, status: ControlStatus) -> SessionRecorder:
     """Create the session file (or reopen the resumed one), with what the control process got
     (priority, pinned core, core keeper) among its attributes. Raises BadInput if that fails."""
@@ -179,7 +185,8 @@ def open_recorder(session: ResolvedSession, status: ControlStatus) -> SessionRec
                            seed=session.seed, fit_toe_offset_deg=session.fit.toe_offset_deg,
                            fit_height_m=session.fit.height_m, wrist_side=session.fit.wrist_side,
                            realtime_priority=status.realtime_priority, loop_affinity=status.affinity,
-                           core_keeper=status.core_keeper, hot_path=status.hot_path)
+                           core_keeper=status.core_keeper, hot_path=status.hot_path,
+                           participant_model_json=_participant_json(setup.backend, session.seed))
         return SessionRecorder.create(setup.out_dir, meta, **RECORDER_OPTIONS)
     except (RecorderError, SessionFileError) as err:
         raise BadInput(str(err)) from None

@@ -255,6 +255,14 @@ class SimBackend(Backend):
     def t_s(self) -> float:
         return self._counter * self._dt
 
+    def participant_learned_state(self) -> dict[str, float]:
+        """What the simulated participant has learned so far (participant.py), for the next session."""
+        return self._person.learned_state()
+
+    def restore_participant_learned_state(self, state: dict[str, float]) -> None:
+        """Continue the participant from an earlier session's `participant_learned_state()`."""
+        self._person.restore_learned_state(state)
+
     @property
     def nominal_k_c_deg_per_nm(self) -> float:
         """k_c of Eq. 1 that exactly compensates this simulator's cable stretch (drum °/N·m)."""

@@ -1,18 +1,27 @@
-"""The simulated participant's wrist control: how a trained person follows the displayed target.
+"""The simulated participant: a person who sees the screen, corrects what they see, learns, and feels.
 
-The participant plans a wrist trajectory θ_d from what the screen shows and drives the wrist with
-learned impedance control around it (the equilibrium-trajectory view of a trained arm):
+The participant drives the wrist with impedance control around an aim θ_d (the equilibrium-
+trajectory view of the arm):
 
     τ_human = τ_ff + K_h·(θ_d + n − θ) − B_h·(θ̇ − θ̇_d),     |τ_human| ≤ human_torque_max_nm
 
-- θ_d(t) = target(t − lag): a short net lag; a trained participant anticipates the periodic target,
-  so the lag is a residual of 10–20 ms, not a visual reaction time.
+- The screen: a new frame every 1/display_frame_rate_hz (held between refreshes), seen
+  visual_delay_s later (target and wrist trace alike).
+- The aim mixes anticipation and chasing: aim = w·target(t − lag) + (1 − w)·seen target + c.
+  w (`skill`) is the fraction of the periodic target the person anticipates; the rest chases the
+  delayed view. c integrates the error seen on the screen (gain visual_feedback_gain_per_s, leak
+  visual_feedback_leak_s): the visual correction.
+- Learning: while walking, dw/dt = ff_learning_rate_per_s·(1 − w), from w = ff_initial_skill_fraction
+  when naive. `skill` and the walking practice are carried from trial to trial (one instance is one
+  person for a session) and from session to session (`learned_state` / `restore_learned_state`).
+- Feeling: the felt exoskeleton torque (haptics, or torque control's virtual spring) is countered in
+  feed-forward by the fraction haptic_use() = haptic_use_max_fraction·(w − w0)/(1 − w0): nothing when
+  naive, so it deflects the wrist by about τ/K_h; the learned part is anticipated.
 - n: colored motor noise, an Ornstein–Uhlenbeck process (SD motor_noise_sd_deg, time constant
-  motor_noise_tau_s), the participant's imprecision.
-- τ_ff = g·J·θ̈_d, smoothed by muscle activation (first order, activation_tau_s): the internal model
-  of the hand + device inertia a trained participant has learned (g = internal_model_gain). The
-  exoskeleton's haptic torque is *not* anticipated: it deflects the wrist by about τ/K_h, which is
-  how the participant feels it.
+  motor_noise_tau_s), its innovations scaled by 1 + motor_noise_speed_gain_s_per_deg·|θ̇_d|
+  (signal-dependent noise).
+- τ_ff = g·J·θ̈_d, smoothed by muscle activation (activation_tau_s): the internal model of the hand +
+  device inertia (g = internal_model_gain), plus the learned haptic counter-torque.
 θ̇_d is clipped to the fastest voluntary wrist speed so a jump of the target gives a fast, finite move.
 """
 
@@ -61,6 +70,8 @@ class Participant:
         self.skill = 1.0 - (1.0 - self._w0) * math.exp(-params.ff_learning_rate_per_s
                                                       * params.prior_walking_practice_s)
         """w: the fraction of the target anticipated (learned while walking, carried across trials)."""
+        self.walking_practice_s = params.prior_walking_practice_s
+        """Walking-while-tracking practice so far (s), this session's and before (carried with `skill`)."""
         self._haptic_max = params.haptic_use_max_fraction
         self._walking = False
         a = math.exp(-dt / params.motor_noise_tau_s)
@@ -94,6 +105,21 @@ class Participant:
         """Whether this trial is walking: only then does the anticipation learn."""
         self._walking = walking
 
+    def learned_state(self) -> dict[str, float]:
+        """What this person has learned so far: carried to the next trial (same instance) and to the
+        next session (`restore_learned_state`, through a participant-state file)."""
+        return {"anticipation_skill": self.skill, "walking_practice_s": self.walking_practice_s}
+
+    def restore_learned_state(self, state: dict[str, float]) -> None:
+        """Continue from `learned_state()` of an earlier session of this participant."""
+        w = float(state["anticipation_skill"])
+        p = float(state["walking_practice_s"])
+        if not (0.0 <= w <= 1.0) or not (p >= 0.0 and p < math.inf):
+            raise ValueError(f"learned state: anticipation_skill must be within 0-1 and walking_practice_s >= 0, "
+                             f"got {w!r}, {p!r}")
+        self.skill = w
+        self.walking_practice_s = p
+
     def haptic_use(self) -> float:
         """The fraction of the felt haptic torque counteracted now (0 when naive, max when fully trained)."""
         w0 = self._w0
@@ -125,9 +151,11 @@ class Participant:
         corr = self._fb_keep * self.correction_rad + self._fb_gain * (seen_t - seen_w)
         self.correction_rad = corr
         w = self.skill
-        if self._walking and self._learn > 0.0:
-            w += self._learn * (1.0 - w)
-            self.skill = w
+        if self._walking:
+            self.walking_practice_s += self._dt
+            if self._learn > 0.0:
+                w += self._learn * (1.0 - w)
+                self.skill = w
         aim = w * lagged + (1.0 - w) * seen_t + corr
         # the plan follows the aim, at most at vmax (it chases a jump of the target)
         inv_dt = self._inv_dt

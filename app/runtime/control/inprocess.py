@@ -142,7 +142,7 @@ class InProcessControl(ControlLink):
 
             device = self.device or cmd.spec.device
             self._backend = make_backend(self.config.backend, seed=self.config.seed, device=device,
-                                         fit=self.config.fit)
+                                         fit=self.config.fit, draw_participant=True)
             self._backend.open()
         self._stop = StopRequest()
         speed = self.speed

@@ -378,7 +378,7 @@ def make_backend(config: ControlConfig, device: DeviceParams):
     """The rig named by `config.backend` (app.devices.factory)."""
     from app.devices.factory import make_backend as make
 
-    return make(config.backend, seed=config.seed, device=device, fit=config.fit)
+    return make(config.backend, seed=config.seed, device=device, fit=config.fit, draw_participant=True)
 
 
 def control_main(config: ControlConfig, device: DeviceParams | None, commands, records, ring_name: str,
