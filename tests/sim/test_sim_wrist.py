@@ -66,15 +66,62 @@ def _walking_rms(ticks: int = 30000, seed: int = 3, **wrist: float) -> float:
     return math.sqrt(statistics.fmean(e * e for e in err))
 
 
+TRAINED = {"ff_initial_skill_fraction": 1.0, "ff_learning_rate_per_s": 0.0}
+"""A participant who anticipates the whole periodic target (w = 1) and learns no further."""
+
+
 def test_a_trained_participant_without_noise_or_lag_tracks_closely() -> None:
-    assert _walking_rms(motor_noise_sd_deg=0.0, reaction_lag_s=0.0) < 0.7
+    # what is left: friction, the feed-forward's activation smoothing, the encoder, the 60 Hz frame
+    assert _walking_rms(motor_noise_sd_deg=0.0, reaction_lag_s=0.0, **TRAINED) < 0.7
 
 
-def test_the_default_participant_tracks_like_the_paper_and_noise_makes_it_worse() -> None:
-    default = _walking_rms()
+def _delayed_target_rms(delay_s: float, ticks: int = 30000, seed: int = 3) -> float:
+    """RMS of target(t) − target(t − delay): the error of someone who follows exactly what they saw
+    `delay_s` ago, from the target alone (no participant model involved)."""
+    sim = make("walking", seed=seed)
+    shown: list[float] = []
+    for _ in range(ticks):
+        shown.append(walking_target_deg(sim))
+        sim.write(command())
+    d = round(delay_s / sim.device.dt_s)
+    err = [shown[k] - shown[k - d] for k in range(3001, ticks)]
+    return math.sqrt(statistics.fmean(e * e for e in err))
+
+
+def test_a_naive_participant_chases_the_target_by_the_visual_delay() -> None:
+    """w = 0, no noise, no learning: the wrist follows the screen's view, which is `visual_delay_s`
+    old plus half a 60 Hz frame on average; its error is that of the delayed target."""
+    p = WristSimParams()
+    naive = _walking_rms(motor_noise_sd_deg=0.0, ff_initial_skill_fraction=0.0, ff_learning_rate_per_s=0.0)
+    expected = _delayed_target_rms(p.visual_delay_s + 0.5 / p.display_frame_rate_hz)
+    assert naive == pytest.approx(expected, rel=0.3)
+    # and anticipation is what removes it
+    assert _walking_rms(motor_noise_sd_deg=0.0, **TRAINED) < 0.25 * naive
+
+
+def test_a_trained_participant_tracks_like_the_paper_and_noise_makes_it_worse() -> None:
+    default = _walking_rms(**TRAINED)
     assert 1.0 <= default <= 2.5  # paper: 1.55° after training
-    assert _walking_rms(motor_noise_sd_deg=3.0) > default + 0.8
-    assert _walking_rms(seed=4) == pytest.approx(default, abs=0.3)
+    assert _walking_rms(motor_noise_sd_deg=3.0, **TRAINED) > default + 0.8
+    assert _walking_rms(seed=4, **TRAINED) == pytest.approx(default, abs=0.3)
+
+
+def test_the_anticipation_is_learned_while_walking_and_only_then() -> None:
+    fast = {"ff_learning_rate_per_s": 1.0 / 10.0}
+    sim = make("walking", seed=3, params=_params(**fast))
+    for _ in range(20000):
+        sim.show_target(walking_target_deg(sim))
+        sim.write(command())
+    learned = sim.participant_learned_state()
+    assert learned["walking_practice_s"] == pytest.approx(20.0, abs=0.01)
+    w0 = WristSimParams().ff_initial_skill_fraction
+    learned_fraction = (learned["anticipation_skill"] - w0) / (1.0 - w0)
+    assert 0.8 < learned_fraction < 0.9  # 20 s at 1/10 per s: two time constants, 1 − e⁻² = 0.86
+    seated = make("seated", seed=3, params=_params(**fast))
+    for _ in range(20000):
+        seated.show_target(10.0)
+        seated.write(command())
+    assert seated.participant_learned_state() == {"anticipation_skill": pytest.approx(w0), "walking_practice_s": 0.0}
 
 
 def test_wrist_reading_is_quantized_to_the_encoder_resolution() -> None:
@@ -89,14 +136,19 @@ def test_wrist_reading_is_quantized_to_the_encoder_resolution() -> None:
     assert abs(sim.read().wrist_angle_deg - sim.truth.wrist_angle_deg) <= 0.5 * q + 1e-9
 
 
-def test_a_jump_of_the_target_gives_a_fast_finite_move() -> None:
+def test_a_jump_of_the_target_gives_a_fast_finite_move_that_settles() -> None:
+    """The plan chases the jump at most at the fastest voluntary speed; the correction of the error
+    seen 200 ms late overshoots, then settles."""
     sim = make("seated", params=_params(motor_noise_sd_deg=0.0))
     vmax = sim.params.wrist.intent_speed_max_deg_s
     fastest = 0.0
-    for _ in range(600):
+    angles = []
+    for _ in range(3000):
         sim.show_target(40.0)
         sim.write(command())
         fastest = max(fastest, abs(sim.truth.wrist_velocity_deg_s))
-    assert sim.truth.wrist_angle_deg == pytest.approx(40.0, abs=0.5)
+        angles.append(sim.truth.wrist_angle_deg)
+        assert abs(sim.truth.wrist_torque_human_nm) <= sim.params.wrist.human_torque_max_nm
     assert fastest < 1.3 * vmax
-    assert abs(sim.truth.wrist_torque_human_nm) <= sim.params.wrist.human_torque_max_nm
+    assert max(angles) < 40.0 * 1.25
+    assert all(a == pytest.approx(40.0, abs=0.5) for a in angles[1500:])

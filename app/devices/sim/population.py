@@ -44,8 +44,9 @@ POPULATION: tuple[Spread, ...] = (
     Spread("visual_delay_s", "wrist", "normal", 0.025, 0.15, 0.25,
            "visuomotor delay of manual tracking 150-250 ms between people (Miall et al. 1993; the issue's "
            "range); SD 25 ms so that the range is +-2 SD"),
-    Spread("reaction_lag_s", "wrist", "uniform", 0.0, 0.010, 0.020,
-           "the residual lag of a trained participant, assumed range 10-20 ms (WristSimParams.reaction_lag_s)"),
+    Spread("reaction_lag_s", "wrist", "lognormal", 0.3, 0.005, 0.020,
+           "assumption: the residual lag left after anticipation (WristSimParams.reaction_lag_s, 10 ms) "
+           "differs between people by about +-30 %, within 5-20 ms"),
     Spread("motor_noise_sd_deg", "wrist", "lognormal", 0.25, 0.4, 1.6,
            "assumption: motor variability differs by about +-25 % between healthy adults (CV of "
            "tracking error across people in visuomotor tracking studies is typically 20-30 %)"),
