@@ -29,8 +29,12 @@ from app.runtime.dryrun import walking_spec
 from app.runtime.memory import MemorySink
 from app.runtime.trial import StopRequest, run_trial
 
-pytestmark = pytest.mark.skip(
-    reason="the participant model these predictions test is on branch sim-participant-wip (not merged yet)")
+FULL_S = 300.0
+"""The paper's trials: 5 minutes. bench/participant_prereg.py runs the predictions at this length."""
+SHORT_S = 60.0
+"""The tests' trials: the same sessions compressed in time for CI, 60 s trials with the learning rate
+× 300/60 (so the participant's skill at the start and end of every trial, and in its last 30 s
+relative to the trial, follows the same course) and ILC for the last 90·60/300 = 18 s."""
 
 SEEDS = (11, 12)
 DAY1 = [("torque", False, "less_plantarflexion.csv"), ("torque", False, "more_plantarflexion.csv")]
@@ -52,18 +56,19 @@ def _wrist_rms(cols: dict, stance_only: bool) -> float:
 
 
 @cache
-def two_days(seed: int, learning: bool) -> tuple[float, float]:
+def two_days(seed: int, learning: bool, duration_s: float = SHORT_S) -> tuple[float, float]:
     """(day-1 mean wrist error, day-2 mean wrist error) of one participant, degrees."""
     params = SimParams()
-    if not learning:
-        params = dataclasses.replace(params, wrist=dataclasses.replace(params.wrist, ff_learning_rate_per_s=0.0))
+    rate = params.wrist.ff_learning_rate_per_s * FULL_S / duration_s if learning else 0.0
+    params = dataclasses.replace(params, wrist=dataclasses.replace(params.wrist, ff_learning_rate_per_s=rate))
     backend = SimBackend(seed=seed, params=params)
     backend.open()
     out = []
     for day in (DAY1, DAY2):
         errs = []
         for i, (mode, haptics, traj) in enumerate(day):
-            spec = walking_spec(mode=mode, haptics=haptics or mode == "torque", traj=traj)
+            spec = walking_spec(mode=mode, haptics=haptics or mode == "torque", traj=traj, duration_s=duration_s,
+                                ilc_last_s=90.0 * duration_s / FULL_S)
             sink = MemorySink()
             run_trial(i, spec, backend, Fit(), sink, VirtualClock(), StopRequest())
             errs.append(_wrist_rms(sink.columns(), stance_only=mode == "torque"))
@@ -78,20 +83,27 @@ def test_P1_day2_wrist_error_is_1_to_2_5_deg(seed):
     assert 1.0 <= day2 <= 2.5
 
 
-FALSIFIED = ("preregistered prediction FAILED on its first run (seed 11: day 1 1.15 deg, day 2 2.11 deg): "
-             "the torque trials' stance-only wrist error is smaller than the position trials' whatever the "
-             "learning; kept as the record, not tuned to pass")
+FALSIFIED = ("preregistered prediction FAILED on its first run and on every variation tried since (5-minute "
+             "trials, bench/participant_prereg.py; docs/simulation.md, The participant): development seeds 11, 12 and "
+             "hold-out seeds 31-33 give day 1 1.10-1.15 deg < day 2 2.11-2.20 deg; learning rates 1/1200-1/150 per s "
+             "and a fully naive start give day 1 < day 2 too. Why: a fully trained participant errs 0.98 deg on the "
+             "torque trials (a slow 11 deg bump in late stance) and 2.06 deg on the position trials (the push-off "
+             "moves the target at ~400 deg/s, so a 10 ms residual lag alone costs ~1.2 deg), more than day-1 "
+             "learning can make up. Kept as the record, not tuned to pass; strict: a model that makes it pass "
+             "must update this record")
 
 
-@pytest.mark.xfail(reason=FALSIFIED, strict=False)
+@pytest.mark.xfail(reason=FALSIFIED, strict=True)
 @pytest.mark.parametrize("seed", SEEDS)
 def test_P2_day1_wrist_error_is_above_day2(seed):
     day1, day2 = two_days(seed, True)
     assert day1 > day2
 
 
-@pytest.mark.xfail(reason="depends on P2 (falsified): with day 1 below day 2 the control's bound is negative",
-                   strict=False)
+@pytest.mark.xfail(reason="FAILED: with the learning rate at 0 a naive participant (w = 0.6) chases the fast "
+                   "position target: seed 11 day 1 2.27 deg, day 2 9.53 deg (5-minute trials); the two days' tasks are "
+                   "not equally hard for one fixed person, so learning cannot be the only difference (and with P2 "
+                   "falsified the control's bound is negative)", strict=True)
 @pytest.mark.parametrize("seed", SEEDS)
 def test_P3_negative_control_without_learning_the_days_do_not_differ(seed):
     d1, d2 = two_days(seed, True)
