@@ -2,6 +2,9 @@
 the paper's 5-minute trials, on the development seeds and on hold-out seeds.
 
     python bench/participant_prereg.py [--seeds 11,12] [--holdout 31,32,33] [--duration 300]
+    python bench/participant_prereg.py --why [--seeds 11]      # why P2 fails: skill held, parts removed
+    python bench/participant_prereg.py --rates [--seeds 11]    # P2 against the learning rate
+    python bench/participant_prereg.py --haptics               # haptics off vs on, w held at 0.6 and 1
 
 For each seed: the day-1 and day-2 wrist errors with learning and with the learning rate at 0 (the
 negative control), each trial's error, and P1/P2/P3 held or failed. The tests run the same sessions
@@ -25,7 +28,13 @@ from app.compiled import STATUS, use_fresh_build  # noqa: E402
 
 use_fresh_build()
 
+import dataclasses  # noqa: E402
+
+import numpy as np  # noqa: E402
 import test_participant_prereg as prereg  # noqa: E402
+from participant_runs import days, haptics_off_on, held_skill  # noqa: E402
+
+from app.devices.sim.params import SimParams  # noqa: E402
 
 
 def _seeds(text: str) -> list[int]:
@@ -37,8 +46,37 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", default="11,12", help="development seeds (default 11,12)")
     ap.add_argument("--holdout", default="31,32,33", help="hold-out seeds (default 31,32,33)")
     ap.add_argument("--duration", type=float, default=prereg.FULL_S, help="trial length, s (default 300)")
+    ap.add_argument("--why", action="store_true", help="day 1 vs day 2 with the skill held and parts removed")
+    ap.add_argument("--rates", action="store_true", help="day 1 vs day 2 for other learning rates and w0 = 0")
+    ap.add_argument("--haptics", action="store_true", help="ankle torque and wrist with haptics off vs on")
     args = ap.parse_args(argv)
     print(f"hot path: {STATUS[1]}; trials of {args.duration:g} s", file=sys.stderr)
+    if args.why or args.rates:
+        default = SimParams()
+        variants = ({"fully trained (w = 1)": held_skill(1.0),
+                     "fully trained, no motor noise": held_skill(1.0, motor_noise_sd_deg=0.0),
+                     "fully trained, no noise, no residual lag": held_skill(1.0, motor_noise_sd_deg=0.0,
+                                                                            reaction_lag_s=0.0),
+                     "naive (w = 0.6 held)": held_skill(0.6)} if args.why else
+                    {f"learning rate 1/{n}": dataclasses.replace(default, wrist=dataclasses.replace(
+                        default.wrist, ff_learning_rate_per_s=1.0 / n)) for n in (150, 600, 1200)}
+                    | {"naive w0 = 0, rate 1/300": dataclasses.replace(default, wrist=dataclasses.replace(
+                        default.wrist, ff_initial_skill_fraction=0.0))})
+        for seed in _seeds(args.seeds):
+            for label, params in variants.items():
+                d1, d2 = days(seed, params, args.duration)
+                print(f"seed {seed}, {label}: day 1 {np.mean(d1):.2f} deg {np.round(d1, 2).tolist()}, "
+                      f"day 2 {np.mean(d2):.2f} deg {np.round(d2, 2).tolist()}", flush=True)
+        return 0
+    if args.haptics:
+        for skill in (0.6, 1.0):
+            res = haptics_off_on(21, skill, 60.0)
+            for key in ("wrist_angle_deg", "ankle_angle_deg", "ankle_torque_nm"):
+                off, on = res[False][key].mean(0), res[True][key].mean(0)
+                print(f"seed 21, w = {skill}: {key} peak off {off.max():.1f} on {on.max():.1f}; mean profiles "
+                      f"differ by {np.sqrt(np.mean((on - off) ** 2)):.2f} RMS; per-cycle SD "
+                      f"{res[False][key].std(0).mean():.2f}", flush=True)
+        return 0
     for label, seeds in (("development", _seeds(args.seeds)), ("hold-out", _seeds(args.holdout))):
         for seed in seeds:
             t0 = time.monotonic()
