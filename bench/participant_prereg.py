@@ -24,9 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "sim"))
 
-from app.compiled import STATUS, use_fresh_build  # noqa: E402
+import app.compiled  # noqa: E402
 
-use_fresh_build()
+app.compiled.use_fresh_build()
 
 import dataclasses  # noqa: E402
 
@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rates", action="store_true", help="day 1 vs day 2 for other learning rates and w0 = 0")
     ap.add_argument("--haptics", action="store_true", help="ankle torque and wrist with haptics off vs on")
     args = ap.parse_args(argv)
-    print(f"hot path: {STATUS[1]}; trials of {args.duration:g} s", file=sys.stderr)
+    print(f"hot path: {app.compiled.STATUS[1]}; trials of {args.duration:g} s", file=sys.stderr)
     if args.why or args.rates:
         default = SimParams()
         variants = ({"fully trained (w = 1)": held_skill(1.0),
