@@ -93,7 +93,11 @@ def prepare(args: argparse.Namespace):
         raise BadInput(f"--resume: {str(err).removeprefix('resume: ')}" if args.resume else str(err)) from None
     plan, fit = session.plan, session.fit
     backend = _backend(args.backend, session.seed, plan, fit, rig)
-    from app.runtime.participant_model import ParticipantStateError, load_learned_state, participant_model_json
+    from app.runtime.participant_model import (
+        ParticipantStateError,
+        load_learned_state,
+        participant_model_json,
+    )
 
     state_path = getattr(args, "participant_state", None) or ""
     try:

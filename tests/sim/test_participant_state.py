@@ -73,8 +73,8 @@ def test_another_participants_state_or_a_broken_file_is_refused_with_what_to_fix
     state.write_text("{not json")
     rc, _, err = _run(tmp_path, capsys, "day2", 7, state)
     assert rc == 2 and str(state) in err and "delete it" in err
-    state.write_text(json.dumps({**json.loads('{"format": "%s", "version": 1, "seed": 7}' % FORMAT),
-                                 "anticipation_skill": 1.5, "walking_practice_s": 3.0}))
+    state.write_text(json.dumps({"format": FORMAT, "version": 1, "seed": 7, "anticipation_skill": 1.5,
+                                 "walking_practice_s": 3.0}))
     rc, _, err = _run(tmp_path, capsys, "day2", 7, state)
     assert rc == 2 and "anticipation_skill" in err and "0-1" in err
 
