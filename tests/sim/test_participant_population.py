@@ -113,3 +113,19 @@ blocks:
         duration_s: 3
         trajectory: {sine: {amplitude_deg: 10, frequency_hz: 0.5, window_s: 4}}
 """
+
+
+def test_the_gui_control_process_runs_the_participant_its_seed_draws() -> None:
+    from app.core.params import DeviceParams
+    from app.runtime.control.api import ControlConfig
+    from app.runtime.control.process import make_backend as control_backend
+
+    backend = control_backend(ControlConfig(backend="sim", seed=23), DeviceParams())
+    assert backend.params == draw_participant(23)[0]
+
+
+def test_the_gui_session_file_records_the_drawn_participant() -> None:
+    from app.runtime.setup import _participant_json  # the GUI's open_recorder writes this attribute
+
+    assert json.loads(_participant_json("sim", 23))["drawn"] == pytest.approx(draw_participant(23)[1])
+    assert _participant_json("udp", 23) == ""
