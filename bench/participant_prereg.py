@@ -5,6 +5,7 @@ the paper's 5-minute trials, on the development seeds and on hold-out seeds.
     python bench/participant_prereg.py --why [--seeds 11]      # why P2 fails: skill held, parts removed
     python bench/participant_prereg.py --rates [--seeds 11]    # P2 against the learning rate
     python bench/participant_prereg.py --haptics               # haptics off vs on, w held at 0.6 and 1
+    python bench/participant_prereg.py --population --seeds 41,42,43   # drawn participants (teleop run's)
 
 For each seed: the day-1 and day-2 wrist errors with learning and with the learning rate at 0 (the
 negative control), each trial's error, and P1/P2/P3 held or failed. The tests run the same sessions
@@ -49,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--why", action="store_true", help="day 1 vs day 2 with the skill held and parts removed")
     ap.add_argument("--rates", action="store_true", help="day 1 vs day 2 for other learning rates and w0 = 0")
     ap.add_argument("--haptics", action="store_true", help="ankle torque and wrist with haptics off vs on")
+    ap.add_argument("--population", action="store_true",
+                    help="day 1 vs day 2 of the participants the seeds draw (teleop run --seed N), learning as drawn")
     args = ap.parse_args(argv)
     print(f"hot path: {app.compiled.STATUS[1]}; trials of {args.duration:g} s", file=sys.stderr)
     if args.why or args.rates:
@@ -67,6 +70,18 @@ def main(argv: list[str] | None = None) -> int:
                 d1, d2 = days(seed, params, args.duration)
                 print(f"seed {seed}, {label}: day 1 {np.mean(d1):.2f} deg {np.round(d1, 2).tolist()}, "
                       f"day 2 {np.mean(d2):.2f} deg {np.round(d2, 2).tolist()}", flush=True)
+        return 0
+    if args.population:
+        from app.devices.sim.population import draw_participant
+
+        for seed in _seeds(args.seeds):
+            params, drawn = draw_participant(seed)
+            d1, d2 = days(seed, params, args.duration)
+            print(f"drawn participant {seed} (learning rate 1/{1.0 / drawn['ff_learning_rate_per_s']:.0f} per s, "
+                  f"w0 {drawn['ff_initial_skill_fraction']:.2f}, lag {1000 * drawn['reaction_lag_s']:.0f} ms): "
+                  f"day 1 {np.mean(d1):.2f} deg, day 2 {np.mean(d2):.2f} deg | P1 "
+                  f"{'held' if 1.0 <= np.mean(d2) <= 2.5 else 'FAILED'}, P2 {'held' if np.mean(d1) > np.mean(d2) else 'FAILED'}",
+                  flush=True)
         return 0
     if args.haptics:
         for skill in (0.6, 1.0):
