@@ -116,3 +116,34 @@ def test_a_carried_state_makes_the_next_session_track_better() -> None:
     # 3 s of day 2: too short for the naive one to learn much (w: 0.6 → 0.7)
     e_trained, e_naive = walk(trained, 5000), walk(naive, 5000)
     assert e_trained < 0.5 * e_naive
+
+
+def test_an_aborted_session_still_writes_what_was_learned(tmp_path) -> None:  # noqa: ANN001
+    """Ctrl+C in the middle of a paced trial: the run ramps out (exit 130) and the state file keeps
+    the walking practice done before the stop."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    proto = tmp_path / "long.yaml"
+    proto.write_text(WALKING_PROTOCOL.format(name="long", duration=60.0))
+    state = tmp_path / "p3.json"
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "app", "run", str(proto), "--seed", "3", "--out", str(out),
+                             "--speed", "realtime", "--quiet", "--participant-state", str(state)],
+                            cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(root)})
+    deadline = time.monotonic() + 60.0
+    while not list(out.glob("*.h5")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)  # polling for the session file (the trial has started), not a wait for a result
+    assert list(out.glob("*.h5")), "the session never started"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    saved = json.loads(state.read_text())
+    assert saved["sessions"] == ["long"]
+    assert 0.0 <= saved["walking_practice_s"] < 60.0
