@@ -163,6 +163,7 @@ class SimBackend(Backend):
         self.posture = posture
         self.mode = mode
         self._walking = posture == "walking"
+        self._person.set_walking(self._walking)
         self._standing = posture == "standing"
         loads = self._loads
         kg, cap = loads.set_posture(posture)
@@ -222,8 +223,8 @@ class SimBackend(Backend):
         p = self._prosthesis
         p.step(command.motor_angle_cmd_deg, ground)
         person = self._person
-        person.step()
         w = self._wrist
+        person.step(w.theta_rad, command.wrist_torque_cmd_nm)
         w.step(command.wrist_torque_cmd_nm, person)
         self._sensors.sample(w.theta_rad)
 
@@ -253,6 +254,14 @@ class SimBackend(Backend):
     @property
     def t_s(self) -> float:
         return self._counter * self._dt
+
+    def participant_learned_state(self) -> dict[str, float]:
+        """What the simulated participant has learned so far (participant.py), for the next session."""
+        return self._person.learned_state()
+
+    def restore_participant_learned_state(self, state: dict[str, float]) -> None:
+        """Continue the participant from an earlier session's `participant_learned_state()`."""
+        self._person.restore_learned_state(state)
 
     @property
     def nominal_k_c_deg_per_nm(self) -> float:
