@@ -2,7 +2,8 @@
 
 A stand-in GUI process runs a real-time (speed 1) torque trial with haptics through `ProcessControl`;
 the bench kills it with SIGKILL at a random moment and finds the first row with `safe` = 1 in the
-shared-memory ring. That row's wall time is `TRIAL_WALL0 + time_s + late_s` (the loop's trial time 0
+shared-memory ring (and which check caught it: the GUI's pulse + /proc, or the kernel's parent-death
+signal). That row's wall time is `TRIAL_WALL0 + time_s + late_s` (the loop's trial time 0
 on time.perf_counter, i.e. CLOCK_MONOTONIC, plus when that tick started); the kill's is taken just
 before `os.kill`. Also reported: the control process's reason (its stderr).
 
@@ -103,13 +104,17 @@ def main() -> None:
     a = ap.parse_args()
     rng = random.Random(a.seed)
     ms = []
+    by: dict[str, int] = {}
     for k in range(a.runs):
         dt, reason = one_run(rng, a.gui_mb)
         ms.append(1000.0 * dt)
         print(f"run {k + 1:2d}: {ms[-1]:6.2f} ms  ({reason})", file=sys.stderr)
+        how = "parent-death signal" if "parent-death" in reason else "pulse + /proc" if "pulse" in reason else reason
+        by[how] = by.get(how, 0) + 1
     ok = [m for m in ms if m == m]
     print(f"GUI killed -> first safe row, {len(ok)}/{a.runs} runs, GUI {a.gui_mb} MB: "
-          f"median {statistics.median(ok):.2f} ms, max {max(ok):.2f} ms")
+          f"median {statistics.median(ok):.2f} ms, max {max(ok):.2f} ms; caught by "
+          + ", ".join(f"{how} {n}x" for how, n in sorted(by.items())) + f"; load {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -14,19 +14,36 @@ use_fresh_build()
 from app.protocol.spec import TrialSpec  # noqa: E402
 from app.runtime.control.api import ControlConfig, StartTrial  # noqa: E402
 from app.runtime.control.client import ProcessControl  # noqa: E402
+from app.runtime.control.lifeline import GuiPulse  # noqa: E402
+from app.runtime.control.process import TRIAL_WALL0  # noqa: E402
 
 
-def fake_gui(cfg: ControlConfig, trial: TrialSpec, out, stderr_path: str | None = None) -> None:
-    """Runs `trial`, puts (ring name, control pid) on `out`, polls forever. With `stderr_path`, the
-    control process inherits that file as its stderr."""
+def fake_gui(cfg: ControlConfig, trial: TrialSpec, out, stderr_path: str | None = None, ballast_mb: int = 0,
+             stall=None, stall_s: float = 0.0) -> None:
+    """Runs `trial`, puts (ring name, control pid, trial wall time 0) on `out`, polls forever. With
+    `stderr_path`, the control process inherits that file as its stderr; `ballast_mb` of touched memory
+    makes it a real-size GUI (the kernel frees it before the parent-death signal). When the event `stall`
+    is set, the GUI freezes for `stall_s` — no polls, no heartbeat, its pulse thread stopped (as a
+    starved thread or a held GIL would) — then goes on and sets `stall` clear."""
     if stderr_path is not None:
         os.dup2(os.open(stderr_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), 2)
+    ballast = bytearray(ballast_mb << 20)
+    for i in range(0, len(ballast), 4096):
+        ballast[i] = 1
     link = ProcessControl(cfg)
     link.start()
     link.send(StartTrial(0, trial))
-    out.put((link.ring_name, link.pid))
+    while link._link[TRIAL_WALL0] == 0.0:  # noqa: SLF001 - the loop's trial time 0, for tick counting
+        link.poll()
+        time.sleep(0.002)
+    out.put((link.ring_name, link.pid, link._link[TRIAL_WALL0]))  # noqa: SLF001
     while True:
         link.poll()
+        if stall is not None and stall.is_set():
+            link._pulse.stop()  # noqa: SLF001
+            time.sleep(stall_s)  # the stall itself is what is simulated
+            link._pulse = GuiPulse(link._link)  # noqa: SLF001
+            stall.clear()
         time.sleep(0.005)
 
 

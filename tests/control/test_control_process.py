@@ -165,7 +165,7 @@ def test_a_killed_gui_process_leaves_the_rig_at_zero_wrist_torque():
     gui.start()
     ring = None
     try:
-        ring_name, control_pid = out.get(timeout=TIMEOUT_S)
+        ring_name, control_pid, _ = out.get(timeout=TIMEOUT_S)
         ring = TelemetryRing.attach(ring_name)
         deadline = time.monotonic() + TIMEOUT_S
         while ring.written < 1500:

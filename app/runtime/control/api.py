@@ -61,8 +61,9 @@ class ControlConfig:
     """Ask for SCHED_FIFO and a pinned core (refusal is a warning, not an error)."""
     heartbeat_timeout_s: float = 2.0
     """If the GUI's heartbeat stops for this long (a hung GUI), the loop E-STOPs (wrist torque 0 in the
-    same tick), marks the trial interrupted and exits. A dead GUI is caught sooner, by a parent-pid check
-    every 10 ticks (wrist torque 0 within 10 ms, measured). 2 s: a loaded GUI can stall for 0.5 s."""
+    same tick), marks the trial interrupted and exits. A dead GUI is caught sooner, by its pulse and /proc
+    (`lifeline.GuiWatch`, every tick) or the kernel's parent-death signal. 2 s: a loaded GUI can stall
+    for 0.5 s."""
     pin_cpu: int | None = -1
     """With real-time priority: the CPU the loop is pinned to (−1: the last allowed CPU; None: not
     pinned). Added by the control process helper."""

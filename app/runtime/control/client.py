@@ -19,8 +19,9 @@ Usage (the GUI's side; the same calls as `app.runtime.control.inprocess.InProces
     link.close()                   # Quit, wait for the process, free the ring
 
 Heartbeats: `poll()` and `send()` stamp the GUI's heartbeat. If the GUI stops calling them for
-`heartbeat_timeout_s` during a trial (the GUI hangs) or the GUI process dies, the control process
-E-STOPs the trial (wrist torque 0 from the next tick) and exits. The other way round, `alive()` turns
+`heartbeat_timeout_s` during a trial (the GUI hangs) or the GUI process dies (a thread of this
+process pulses every 2 ms, `lifeline.GuiPulse`), the control process E-STOPs the trial (wrist torque
+0 in the tick it notices) and exits. The other way round, `alive()` turns
 False at once when the control process exits (`Process.is_alive`) and within `hang_timeout_s` (1 s)
 when it stops stamping its heartbeat (then it is killed, so a stuck loop never comes back to life).
 
@@ -49,6 +50,7 @@ from app.protocol.spec import TrialSpec
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
 from app.runtime.control.feeder import Feeder  # noqa: F401 - re-exported
+from app.runtime.control.lifeline import GuiPulse
 from app.runtime.control.process import (
     CMD_SENT,
     CTRL_BEAT,
@@ -129,6 +131,7 @@ class ProcessControl(ControlLink):
         self._link = None
         self._cmd = None
         self._rec = None
+        self._pulse: GuiPulse | None = None
         self._closed = False
         self._specs: dict[int, TrialSpec] = {}
         self._recs: deque[tuple[int, Record]] = deque()
@@ -151,6 +154,7 @@ class ProcessControl(ControlLink):
         cmd_r, self._cmd = ctx.Pipe(duplex=False)
         self._rec, rec_w = ctx.Pipe(duplex=False)
         self.beat()
+        self._pulse = GuiPulse(self._link)  # the loop's fast dead-GUI check (lifeline.GuiWatch)
         self._proc = ctx.Process(target=control_main, name="teleop-control", daemon=True,
                                  args=(self.config, self.device, cmd_r, rec_w, self._ring.name, self._link,
                                        os.getpid()))
@@ -381,6 +385,9 @@ class ProcessControl(ControlLink):
         out.append(end)
 
     def _dispose(self) -> None:
+        if self._pulse is not None:
+            self._pulse.stop()
+            self._pulse = None
         if self._ring is not None:
             self._ring.close()
             self._ring = None

@@ -3,12 +3,10 @@
 Started by `control_client.ProcessControl` with the `spawn` start method; `control_main` is its entry
 point. It owns the backend and runs `app.runtime.trial.run_trial` — the same trial code as headless
 runs — on a `RealTimeClock`, at SCHED_FIFO (on the pinned core `ControlConfig.pin_cpu`) when the OS
-allows it. Real-time priority is asked for at speed 1 only: a simulated rig paced faster than real
-time is not a real-time loop, and a SCHED_FIFO process that never sleeps would take a whole core
-from everything else (and trip the kernel's RT throttling). Faster runs sleep without spinning.
-With SCHED_FIFO on a pinned core, a `realtime.CoreKeeper` (a SCHED_IDLE busy process on that core)
-runs during each trial so the vCPU never halts between ticks, and the GUI moves its threads off the
-core (`realtime.keep_off_cpu`); README "Benchmarks" has the measurements behind both.
+allows it, at speed 1 only (a SCHED_FIFO loop paced faster than real time would take a whole core
+and trip the kernel's RT throttling); faster runs sleep without spinning.
+On a pinned core a `realtime.CoreKeeper` (SCHED_IDLE) keeps the vCPU awake during trials and the
+GUI moves its threads off the core (`realtime.keep_off_cpu`; README "Benchmarks" has the figures).
 
 Channels (all created by the client):
 - commands in: a pipe of `StartTrial | Abort | EStop | Quit`; the client bumps `LINK[CMD_SENT]` after
@@ -18,18 +16,17 @@ Channels (all created by the client):
 - records out: a pipe of `(stamp, record)` where `stamp` is the ring's row count when the record was
   emitted (the client interleaves rows and records with it). Each message is one non-blocking write
   under PIPE_BUF (atomic: a killed process never leaves half a message); a full pipe parks the
-  message in a backlog instead of blocking the loop. `LINK[REC_SENT]` counts messages emitted.
-  TrialStart/TrialEnd travel without their spec (the client has it) to stay small;
-- the GUI's death: the kernel sends `GUI_DEATH_SIGNAL` as the GUI's exit reaches it (PR_SET_PDEATHSIG);
-  the handler E-STOPs the trial (wrist torque 0, prosthesis held from the next tick) and the process
-  exits; no polling (bench/gui_death.py measures kill → first safe row);
-- heartbeats: the loop stamps `LINK[CTRL_BEAT]` (time.monotonic) every 10 ticks and, at the same
-  time, checks the GUI: if its parent pid changed (the GUI died: the fallback where the signal cannot
-  be armed) or `LINK[GUI_BEAT]` is older than `heartbeat_timeout_s` (the GUI hangs), the same E-STOP.
-  (The soft ramp out would take `Gains.ramp_s` = 0.5 s: too slow.)
+  message in a backlog instead of blocking the loop. `LINK[REC_SENT]` counts messages emitted;
+  TrialStart/TrialEnd travel without their spec (the client has it);
+- the GUI's death: every tick the loop checks the GUI's pulse (`lifeline.GuiWatch`: a GUI thread
+  stamps `LINK[PULSE]` every 2 ms; a stale one makes the loop ask /proc whether the GUI is exiting)
+  and E-STOPs the trial in that tick; the kernel's `GUI_DEATH_SIGNAL` (PR_SET_PDEATHSIG) is the
+  backstop (it comes only once the dead GUI's memory is freed); bench/gui_death.py measures both;
+- heartbeats: every 10 ticks the loop stamps `LINK[CTRL_BEAT]` (time.monotonic) and E-STOPs the same
+  way if its parent pid changed or `LINK[GUI_BEAT]` is older than `heartbeat_timeout_s` (a hung GUI).
 
-SIGINT is ignored (Ctrl+C in a terminal reaches the whole process group; the GUI decides); SIGTERM
-(e.g. the GUI exiting without closing the link) E-STOPs the running trial and exits.
+SIGINT is ignored (Ctrl+C reaches the whole process group; the GUI decides); SIGTERM, SIGHUP, SIGQUIT
+and SIGUSR1/2 E-STOP the running trial and exit.
 """
 
 from __future__ import annotations
@@ -54,7 +51,7 @@ from app.core.params import DeviceParams
 from app.core.vocabulary import TrialStatus
 from app.runtime.clock import VirtualClock
 from app.runtime.control.api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
-from app.runtime.control.lifeline import GUI_DEATH_SIGNAL, arm_parent_death_signal, save_trace
+from app.runtime.control.lifeline import GUI_DEATH_SIGNAL, GuiWatch, arm_parent_death_signal, save_trace
 from app.runtime.control.realtime import (
     CoreKeeper,
     PriorityResult,
@@ -67,13 +64,12 @@ from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart, 
 from app.runtime.trial import StopRequest, run_trial
 
 # slots of the shared float64 link block (multiprocessing RawArray)
-GUI_BEAT, CTRL_BEAT, CMD_SENT, REC_SENT, STATE, TRIAL_WALL0 = range(6)
+GUI_BEAT, CTRL_BEAT, CMD_SENT, REC_SENT, STATE, TRIAL_WALL0 = range(6)  # 6: lifeline.PULSE
 LINK_SLOTS = 8
 IDLE, RUNNING, EXITING = 1.0, 2.0, 3.0
 CHECK_EVERY_TICKS = 10
 """Heartbeats are stamped and checked every this many ticks (10 ms at real time)."""
-MAX_MESSAGE_BYTES = 4000
-"""Below PIPE_BUF (4096 on Linux) so a non-blocking write is all-or-nothing."""
+MAX_MESSAGE_BYTES = 4000  # below PIPE_BUF (4096 on Linux) so a non-blocking write is all-or-nothing
 EXIT_OK, EXIT_ERROR, EXIT_GUI_LOST = 0, 1, 3
 
 
@@ -159,6 +155,7 @@ class ControlProcess:
         self.link = link
         self.gui_pid = gui_pid
         self.ring = TelemetryRing.attach(ring_name)
+        self.watch = GuiWatch(link, gui_pid)
         self.out = RecordOut(records_fd, self.ring, link)
         self.sink = LinkSink(self.ring, self.out)
         self.backend = None
@@ -232,21 +229,22 @@ class ControlProcess:
         # Abort / E-STOP with no trial running: nothing moves, nothing to do
 
     def _gui_gone(self, why: str) -> None:
-        self.gui_lost = why
-        self.quit = True
-        self.exit_code = EXIT_GUI_LOST
+        self.gui_lost, self.quit, self.exit_code = why, True, EXIT_GUI_LOST
         print(f"teleop control: {why}; holding the safe state and exiting", file=sys.stderr)
+
+    def lose_gui(self, why: str) -> None:
+        """The GUI died or hangs: E-STOP the running trial (safe from this tick), then exit."""
+        if self.gui_lost is None:
+            if self.stop is not None:
+                self.stop.interrupt(why)
+                self.stop.emergency_stop(why)
+            self._gui_gone(why)
 
     def on_gui_death(self, signum, frame) -> None:  # noqa: ARG002
         """The kernel's parent-death signal (`arm_parent_death_signal`): the GUI process died, E-STOP now.
         Also sent when only the GUI thread that spawned us exits: `getppid` unchanged, nothing happens."""
-        if os.getppid() == self.gui_pid or self.gui_lost is not None:
-            return
-        why = "the GUI process died (kernel parent-death signal)"
-        if self.stop is not None:
-            self.stop.interrupt(why)
-            self.stop.emergency_stop(why)
-        self._gui_gone(why)
+        if os.getppid() != self.gui_pid:
+            self.lose_gui("the GUI process died (kernel parent-death signal)")
 
     def on_sigterm(self, signum, frame) -> None:  # noqa: ARG002
         why = f"the control process was terminated ({signal.Signals(signum).name})"
@@ -261,6 +259,7 @@ class ControlProcess:
             self.keeper.close()
         if self.backend is not None:
             self.backend.close()  # the rig's passive hold
+        self.watch.close()
         if os.getppid() == self.gui_pid:  # someone may read: deliver the last records (bounded wait)
             deadline = time.monotonic() + 2.0
             while not self.out.flush() and time.monotonic() < deadline:
@@ -339,10 +338,8 @@ class ControlProcess:
             why = "the GUI process died (parent pid changed)"
         elif now - link[GUI_BEAT] > self.config.heartbeat_timeout_s:
             why = f"the GUI heartbeat stopped ({now - link[GUI_BEAT]:.2f} s without a beat)"
-        if why is not None and self.gui_lost is None:
-            self.stop.interrupt(why)
-            self.stop.emergency_stop(why)
-            self._gui_gone(why)
+        if why is not None:
+            self.lose_gui(why)
 
 
 class _LoopClock:
@@ -367,6 +364,9 @@ class _LoopClock:
         proc = self._proc
         if self._link[CMD_SENT] != proc.n_cmd:
             proc.take_commands()
+        why = proc.watch.check(time.monotonic())
+        if why is not None:
+            proc.lose_gui(why)
         self._k += 1
         if self._k >= CHECK_EVERY_TICKS:
             self._k = 0
