@@ -54,3 +54,33 @@ def gone(pid: int) -> bool:
             return f.read().rsplit(")", 1)[1].split()[0] in "ZX"
     except FileNotFoundError:
         return True
+
+
+def gui_whose_main_thread_exits(cfg: ControlConfig, trial: TrialSpec, out, stderr_path: str, go) -> None:
+    """A GUI whose main (Qt) thread ends while the process lives on: a worker thread starts the control
+    process and polls; on `go` the main thread stops the pulse and calls pthread_exit. The kernel then
+    shows the GUI's leader a zombie, while the parent-death signal (tied to the worker, the thread that
+    spawned the control process) and `getppid()` say nothing — only the pulse check can act."""
+    import ctypes
+    import threading
+
+    os.dup2(os.open(stderr_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), 2)
+    links: list[ProcessControl] = []
+
+    def worker() -> None:
+        link = ProcessControl(cfg)
+        link.start()
+        link.send(StartTrial(0, trial))
+        links.append(link)
+        while link._link[TRIAL_WALL0] == 0.0:  # noqa: SLF001
+            link.poll()
+            time.sleep(0.002)
+        out.put((link.ring_name, link.pid, link._link[TRIAL_WALL0]))  # noqa: SLF001
+        while True:
+            link.poll()
+            time.sleep(0.005)
+
+    threading.Thread(target=worker, daemon=True).start()
+    go.wait()
+    links[0]._pulse.stop()  # noqa: SLF001
+    ctypes.CDLL(None).pthread_exit(None)

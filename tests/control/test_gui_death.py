@@ -19,7 +19,7 @@ from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import ControlConfig
 from app.runtime.control.lifeline import PULSE, GuiWatch
 from app.runtime.control.ring import TelemetryRing
-from tests.control.stand_in_gui import fake_gui, gone
+from tests.control.stand_in_gui import fake_gui, gone, gui_whose_main_thread_exits
 
 TIMEOUT_S = 30.0
 SAFE, WRIST, TIME, LATE = (ROW_FIELDS.index(n) for n in ("safe", "wrist_torque_cmd_nm", "time_s", "late_s"))
@@ -32,12 +32,12 @@ def _trial() -> TrialSpec:
                      x_axis="time", trajectory=SineTrajectory(10.0, 0.5), duration_s=120.0)
 
 
-def _start_gui(tmp_path, **kw):
+def _start_gui(tmp_path, target=fake_gui, **kw):
     ctx = mp.get_context("spawn")
     out = ctx.Queue()
     cfg = ControlConfig(seed=3, speed=1.0, realtime_priority=False, heartbeat_timeout_s=10.0)
     log = tmp_path / "control_stderr.txt"
-    gui = ctx.Process(target=fake_gui, args=(cfg, _trial(), out, str(log)), kwargs=kw)
+    gui = ctx.Process(target=target, args=(cfg, _trial(), out, str(log)), kwargs=kw)
     gui.start()
     ring_name, control_pid, wall0 = out.get(timeout=TIMEOUT_S)
     return gui, TelemetryRing.attach(ring_name), control_pid, wall0, log
@@ -50,31 +50,59 @@ def _wait_rows(ring, gui, n: int) -> None:
         time.sleep(0.005)
 
 
-def test_a_killed_real_size_gui_is_caught_by_its_pulse_before_the_kernels_signal(tmp_path):
+def _first_safe_ticks_after(ring, control_pid: int, wall0: float, t_event: float) -> tuple[np.ndarray, int, float]:
+    """Wait for the control process to exit; the rows, the first safe row, and how many ticks after
+    `t_event` (perf_counter) that row's tick started on the loop's clock."""
+    deadline = time.monotonic() + TIMEOUT_S
+    while not gone(control_pid):
+        assert time.monotonic() < deadline, "the control process outlived the GUI"
+        time.sleep(0.005)
+    rows = ring.last(ring.written)
+    safe = np.flatnonzero(rows[:, SAFE] == 1.0)
+    assert safe.size, "no safe row"
+    first = rows[safe[0]]
+    ticks = (wall0 + first[TIME] + first[LATE] - t_event) / 0.001
+    assert np.all(rows[safe[0]:, SAFE] == 1.0) and np.all(rows[safe[0]:, WRIST] == 0.0)  # and it stays
+    assert np.any(np.abs(rows[:safe[0], WRIST]) > 0.01)  # it was pushing the wrist before
+    return rows, int(safe[0]), ticks
+
+
+def test_a_killed_real_size_gui_reaches_the_safe_state_within_a_bounded_number_of_ticks(tmp_path):
+    """SIGKILL of a GUI holding 200 MB: whichever notice comes first (the pulse, or the parent-death
+    signal when the dying GUI's main thread is not the one freeing its memory) — within 100 ticks."""
     gui, ring, control_pid, wall0, log = _start_gui(tmp_path, ballast_mb=200)
     try:
         _wait_rows(ring, gui, 1000)
         t_kill = time.perf_counter()
         os.kill(gui.pid, signal.SIGKILL)
         gui.join(TIMEOUT_S)
-        deadline = time.monotonic() + TIMEOUT_S
-        while not gone(control_pid):
-            assert time.monotonic() < deadline, "the control process outlived the GUI"
-            time.sleep(0.005)
-        rows = ring.last(ring.written)
-        safe = np.flatnonzero(rows[:, SAFE] == 1.0)
-        assert safe.size, "no safe row"
-        first = rows[safe[0]]
-        # ticks from the kill to the first safe row: that tick's start on the loop's clock, in ms
-        ticks = (wall0 + first[TIME] + first[LATE] - t_kill) / 0.001
+        _, _, ticks = _first_safe_ticks_after(ring, control_pid, wall0, t_kill)
         assert -1.0 <= ticks <= GENEROUS_TICKS, f"safe {ticks:.1f} ticks after the kill"
-        assert np.all(rows[safe[0]:, SAFE] == 1.0) and np.all(rows[safe[0]:, WRIST] == 0.0)  # and it stays
-        assert np.any(np.abs(rows[:safe[0], WRIST]) > 0.01)  # it was pushing the wrist before
-        text = log.read_text()
-        assert "its pulse stopped" in text, text  # not the parent-death signal (after the memory is freed)
+        assert "the GUI process died" in log.read_text()
     finally:
         if gui.is_alive():
             gui.kill()
+        ring.unlink()
+        ring.close()
+
+
+def test_the_loop_acts_on_the_pulse_alone_when_no_other_notice_comes(tmp_path):
+    """The GUI's main thread ends (pthread_exit) and its pulse stops; the kernel shows the leader a
+    zombie, but neither the parent-death signal nor getppid() changes: before the pulse check the trial
+    ran on with wrist torque; now the loop E-STOPs within the bound."""
+    go = mp.get_context("spawn").Event()
+    gui, ring, control_pid, wall0, log = _start_gui(tmp_path, target=gui_whose_main_thread_exits, go=go)
+    try:
+        _wait_rows(ring, gui, 1000)
+        t_go = time.perf_counter()
+        go.set()
+        _, _, ticks = _first_safe_ticks_after(ring, control_pid, wall0, t_go)
+        assert -1.0 <= ticks <= GENEROUS_TICKS, f"safe {ticks:.1f} ticks after the main thread's exit"
+        text = log.read_text()
+        assert "its pulse stopped, the kernel shows it" in text, text
+    finally:
+        gui.kill()
+        gui.join(TIMEOUT_S)
         ring.unlink()
         ring.close()
 
