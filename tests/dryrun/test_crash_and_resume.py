@@ -4,9 +4,12 @@ completes the session in the same file (issue 3)."""
 from __future__ import annotations
 
 import os
+import queue
+import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -20,10 +23,40 @@ ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "protocols" / "demo.yaml"
 
 
+PROGRESS = re.compile(r"\]\s+(\d+)/\d+ s\s+session")
+
+
 def start_run(out: Path, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "app", "run", str(DEMO), "--backend", "sim", "--out", str(out),
-                             "--participant", "K9", "--quiet", *extra], cwd=ROOT,
+    """`teleop run` of the demo with its console progress on stderr (a line every 20 % of a trial:
+    6 s of the 30 s first trial), read by a thread into `proc.lines` so a wait can have a deadline."""
+    proc = subprocess.Popen([sys.executable, "-m", "app", "run", str(DEMO), "--backend", "sim", "--out", str(out),
+                             "--participant", "K9", *extra], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.lines = queue.Queue()
+    proc.err = []
+
+    def pump() -> None:
+        for line in proc.stderr:
+            proc.err.append(line)
+            proc.lines.put(line)
+
+    threading.Thread(target=pump, daemon=True).start()
+    return proc
+
+
+def wait_for_progress(proc: subprocess.Popen, min_s: int = 1, timeout_s: float = 120.0) -> int:
+    """Block until the run prints a progress line at ≥ `min_s` of trial time (lines come at 1 s, then
+    every 6 s of the first trial); the time it reports. The run's recorder holds every row up to that
+    time when the line is printed (records follow their rows)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            line = proc.lines.get(timeout=max(deadline - time.monotonic(), 0.001))
+        except queue.Empty:
+            raise AssertionError(f"no progress line within {timeout_s:g} s: {''.join(proc.err)}") from None
+        m = PROGRESS.search(line)
+        if m and int(m.group(1)) >= min_s:
+            return int(m.group(1))
 
 
 def wait_for_file(out: Path, proc: subprocess.Popen, timeout_s: float = 60.0) -> tuple[Path, float]:
@@ -32,18 +65,15 @@ def wait_for_file(out: Path, proc: subprocess.Popen, timeout_s: float = 60.0) ->
         files = list(out.glob("*.h5"))
         if files:
             return files[0], time.monotonic()
-        assert proc.poll() is None, proc.stderr.read()
+        assert proc.poll() is None, "".join(proc.err)
         time.sleep(0.01)  # polling for the subprocess, not pacing the test
     raise AssertionError("the run never created its session file")
 
 
 def test_kill_9_loses_at_most_a_second_and_resume_completes(tmp_path):
     proc = start_run(tmp_path, "--speed", "realtime")
-    path, created = wait_for_file(tmp_path, proc)
-    while time.monotonic() - created < 4.0:  # let a few seconds of the first trial run
-        assert proc.poll() is None, proc.stderr.read()
-        time.sleep(0.05)
-    killed_after_s = time.monotonic() - created
+    path, _ = wait_for_file(tmp_path, proc)
+    shown_s = wait_for_progress(proc, min_s=4)  # the child says how far it got: no wall clock in the bound
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=10)
 
@@ -52,7 +82,7 @@ def test_kill_9_loses_at_most_a_second_and_resume_completes(tmp_path):
         n = int(g.attrs["n_rows"])
         t = g["time_s"][:n]
         assert g.attrs["status"] == "running"
-    assert n >= (killed_after_s - 1.0 - 0.5) * 1000  # all but the last second (0.5 s for start-up)
+    assert n >= (shown_s - 1) * 1000  # every row but the last second's
     assert np.allclose(np.diff(t), 0.001) and t[0] == 0.0
     info = read_session(path)
     assert info.trials[0].status == "interrupted"
@@ -75,11 +105,11 @@ def test_ctrl_c_a_closed_terminal_or_a_stray_signal_aborts_the_trial_and_closes_
     marks the trial aborted with the signal's name and closes the file (before, SIGHUP/SIGQUIT/SIGUSR1
     killed the run with no ramp out and no abort mark)."""
     proc = start_run(tmp_path, "--speed", "5")
-    path, created = wait_for_file(tmp_path, proc)
-    while time.monotonic() - created < 2.0:
-        time.sleep(0.05)
+    path, _ = wait_for_file(tmp_path, proc)
+    wait_for_progress(proc)  # the first trial is under way
     proc.send_signal(getattr(signal, sig))
-    stdout, stderr = proc.communicate(timeout=60)
+    proc.wait(timeout=60)
+    stdout = proc.stdout.read()
     assert proc.returncode == 130
     assert stdout.strip().splitlines()[-1] == str(path)
     info = read_session(path)
@@ -90,3 +120,31 @@ def test_ctrl_c_a_closed_terminal_or_a_stray_signal_aborts_the_trial_and_closes_
         safe = g["safe"][: int(g.attrs["n_rows"])]
         assert safe[-1]  # ended in the safe hold after the soft ramp out
         assert f.attrs["session_status"] == "aborted"
+
+
+def test_resume_while_the_original_writer_runs_is_refused_and_leaves_the_run_alone(tmp_path):
+    """Issue 12, item 9: `--resume` of a file another live `teleop run` is writing: exit 2 with one line
+    naming that process (before: a traceback); the running session goes on and closes cleanly."""
+    proc = start_run(tmp_path, "--speed", "realtime")
+    try:
+        path, _ = wait_for_file(tmp_path, proc)
+        wait_for_progress(proc)
+        refused = subprocess.run([sys.executable, "-m", "app", "run", "--resume", str(path), "--quiet"], cwd=ROOT,
+                                 capture_output=True, text=True, timeout=120)
+        assert refused.returncode == 2, refused.stderr
+        lines = refused.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in refused.stderr, refused.stderr
+        assert "being recorded by another process" in lines[0] and f" {proc.pid} " in lines[0], lines[0]
+        assert refused.stdout == ""
+        assert proc.poll() is None  # the original writer is untouched
+        wait_for_progress(proc, min_s=6)  # and goes on recording
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+        assert proc.returncode == 130, "".join(proc.err)
+        info = read_session(path)
+        assert [t.status for t in info.trials] == ["aborted"] and "SIGINT" in info.trials[0].reason
+        assert info.trials[0].n_rows >= 6000  # it recorded on after the refused resume
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
