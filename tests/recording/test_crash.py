@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import random
 import signal
+import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -24,12 +25,16 @@ N_FLOATS = 30  # the float scalars but time_s and late_s: 28 before the five boo
 
 # The writer: a 1 kHz recording whose wall clock advances 1 ms per row (so blocks of 1000 rows, as in
 # real time) but runs as fast as it can, so most of its time is spent inside HDF5 writes and flushes.
-# Scalar k of row i is i*0.001 + k; the bools encode i; an event every 100 rows.
+# Scalar k of row i is i*0.001 + k; the bools encode i; an event every 100 rows. After each append
+# returns, the writer stores how many rows it has appended in an 8-byte shared file mapping, which
+# outlives the SIGKILL: the test reads the exact count of rows written, not a lower bound.
 WRITER = """
-import sys
+import mmap, struct, sys
 from app.recording.recorder import SessionRecorder
 from app.recording.records import SessionMeta, TrialAttrs
 out = sys.argv[1]
+with open(sys.argv[2], "r+b") as f:
+    counter = mmap.mmap(f.fileno(), 8)
 now = [0.0]
 rec = SessionRecorder.create(out, SessionMeta(participant="P01", protocol_name="crash", seed=7), clock=lambda: now[0])
 tw = rec.begin_trial(TrialAttrs("walking", "passive", "testing", "position", True, "walking", "gait",
@@ -44,6 +49,7 @@ while True:
     if i % 100 == 0:
         tw.event(t, "heel_strike", str(i))
     i += 1
+    struct.pack_into("q", counter, 0, i)
     if i % 250 == 0:
         print(i, flush=True)
 """
@@ -51,9 +57,13 @@ while True:
 
 def _write_then_kill(out_dir: Path, kill_after_rows: int) -> tuple[Path, int]:
     """Start the writer, wait (blocking on its output, no sleep) until it reports `kill_after_rows`
-    appended rows, SIGKILL it at once. Returns the file and the rows it had surely appended."""
+    appended rows, SIGKILL it at once. Returns the file and the rows it had appended when it died
+    (counted in the child; a row whose append was under way is not counted)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    count_file = out_dir / "rows_appended.bin"
+    count_file.write_bytes(bytes(8))
     proc = subprocess.Popen(
-        [sys.executable, "-c", WRITER, str(out_dir)],
+        [sys.executable, "-c", WRITER, str(out_dir), str(count_file)],
         cwd=ROOT,
         stdout=subprocess.PIPE,
         text=True,
@@ -72,18 +82,21 @@ def _write_then_kill(out_dir: Path, kill_after_rows: int) -> tuple[Path, int]:
         proc.wait()
         proc.stdout.close()
     assert proc.returncode == -signal.SIGKILL
-    return path, seen
+    (appended,) = struct.unpack("q", count_file.read_bytes())
+    assert appended >= seen  # it went on after the line the test saw
+    return path, appended
 
 
-def _check_crashed_file(path: Path, seen_rows: int) -> int:
-    """Plain h5py opens the file; committed rows are contiguous and lose at most 1000 rows."""
+def _check_crashed_file(path: Path, appended: int) -> int:
+    """Plain h5py opens the file; committed rows are contiguous and lose at most 1000 of the rows the
+    writer had appended (the one under way when it died may be committed too, never more)."""
     with h5py.File(path, "r") as f:  # plain: no swmr, no h5clear, default locking
         assert f.attrs["session_status"] == "running"
         (name,) = f["trials"].keys()
         g = f["trials"][name]
         assert g.attrs["status"] == "running"
         n = int(g.attrs["n_rows"])
-        assert n >= seen_rows - 1000  # at most the last second (1000 rows at 1 kHz) is lost
+        assert appended - 1000 <= n <= appended + 1, (appended, n)  # at most the last second (1000 rows) lost
         assert n % 1000 == 0  # whole 1000-row blocks only
         i = np.arange(n)
         t = i * 0.001
@@ -119,13 +132,13 @@ def test_kill_9_at_seeded_moments_leaves_a_readable_file_losing_at_most_one_seco
     rng = random.Random(20240613)
     for run in range(5):
         target = rng.randrange(1500, 9000)
-        path, seen = _write_then_kill(tmp_path / f"run{run}", target)
-        _check_crashed_file(path, seen)
+        path, appended = _write_then_kill(tmp_path / f"run{run}", target)
+        _check_crashed_file(path, appended)
 
 
 def test_resume_after_kill_9_appends_a_new_group_and_cuts_the_crashed_one(tmp_path: Path) -> None:
-    path, seen = _write_then_kill(tmp_path, random.Random(3).randrange(2000, 6000))
-    n = _check_crashed_file(path, seen)
+    path, appended = _write_then_kill(tmp_path, random.Random(3).randrange(2000, 6000))
+    n = _check_crashed_file(path, appended)
     plan = ["walking/passive", "walking/active"]
     assert resume_point(read_session(path), plan) == 0
 
