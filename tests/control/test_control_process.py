@@ -12,6 +12,7 @@ import time
 import numpy as np
 import pytest
 
+from app.core.params import Gains
 from app.protocol.spec import SineTrajectory, TrialSpec
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import Abort, ControlConfig, EStop, StartTrial
@@ -26,6 +27,7 @@ TIMEOUT_S = 30.0
 WRIST = ROW_FIELDS.index("wrist_torque_cmd_nm")
 SAFE = ROW_FIELDS.index("safe")
 TIME = ROW_FIELDS.index("time_s")
+WRIST_ANGLE = ROW_FIELDS.index("wrist_angle_deg")
 
 
 def spec(duration_s: float, mode: str = "torque", trial: str = "t") -> TrialSpec:
@@ -127,7 +129,21 @@ def test_abort_and_estop_end_the_trial_aborted_with_the_reason(link_factory):
     end = sink.records[-1]
     assert (end.status, end.reason) == ("aborted", "participant uncomfortable")
     assert end.n_ticks == len(sink.trials[0]) < 60_000
-    assert sink.trials[0][-1][WRIST] == 0.0  # the soft ramp reached zero torque
+    # the soft ramp, row by row: from the abort's tick t0 the wrist torque is Eq. 5 (−k_w·θ_wrist, from
+    # the recorded wrist angle) scaled by 1 − (t − t0)/ramp_s, down to 0 at t0 + ramp_s, and 0 after
+    rows = np.asarray(sink.trials[0])
+    (t0,) = [r.t_s for r in sink.records if isinstance(r, Safety) and r.kind == "lifecycle:ramp_out"]
+    k_w, ramp_s = Gains().k_w_nm_per_deg, Gains().ramp_s
+    t = rows[:, TIME]
+    during = (t >= t0) & (t < t0 + ramp_s)
+    want = np.clip(1.0 - (t[during] - t0) / ramp_s, 0.0, 1.0) * (-k_w * rows[during, WRIST_ANGLE])
+    np.testing.assert_allclose(rows[during, WRIST], want, atol=1e-9)
+    assert during.sum() == round(ramp_s / 0.001)  # the whole ramp is there, one row per tick
+    assert np.max(np.abs(want)) > 0.02  # not a cut to zero: torque flows, scaled down, through the ramp
+    assert np.all(rows[t >= t0 + ramp_s, WRIST] == 0.0) and len(rows) - int(np.argmax(t >= t0 + ramp_s)) >= 1
+    before = rows[(t >= ramp_s) & (t < t0)]  # after the ramp in, before the abort: Eq. 5 unscaled
+    assert len(before) >= 400
+    np.testing.assert_allclose(before[:, WRIST], -k_w * before[:, WRIST_ANGLE], atol=1e-9)
 
     link.send(StartTrial(1, spec(60.0, trial="u")))
     pump(link, sink, lambda: rows_in_trial(sink) >= 1000 and len(sink.trials) == 2)
