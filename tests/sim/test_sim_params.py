@@ -20,7 +20,9 @@ from app.devices.sim.params import (
     WristSimParams,
 )
 
-SHARED_CSV = Path("/work/shared/data/fukuchi2018_treadmill_0p8-1p0ms_right_ankle.csv")
+NORMATIVE_CSV = (Path(__file__).resolve().parents[2] / "trajectories" / "source"
+                 / "fukuchi2018_treadmill_0p8-1p0ms_right_ankle.csv")
+"""The tracked copy of the normative data set the simulator's curves were taken from."""
 
 
 @pytest.mark.parametrize("cls, name, value, words", [
@@ -66,9 +68,8 @@ def test_set_condition_rejects_unknown_postures_and_modes() -> None:
         sim.read()
 
 
-@pytest.mark.skipif(not SHARED_CSV.exists(), reason="shared normative data not on this machine")
-def test_embedded_normative_curves_match_the_shared_csv() -> None:
-    with SHARED_CSV.open() as f:
+def test_embedded_normative_curves_match_the_tracked_csv() -> None:
+    with NORMATIVE_CSV.open() as f:  # in the repository: never skipped
         rows = list(csv.DictReader(f))
     assert len(rows) == len(ANKLE_ANGLE_DEG) == len(ANKLE_MOMENT_NM_PER_KG) == 101
     for r, a, m in zip(rows, ANKLE_ANGLE_DEG, ANKLE_MOMENT_NM_PER_KG, strict=True):

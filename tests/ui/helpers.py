@@ -6,6 +6,8 @@ import h5py
 from PySide6.QtCore import Qt
 from PySide6.QtTest import QTest
 
+from tests.recorded_limits import check_session_file
+
 WAIT_MS = 30_000
 
 
@@ -29,7 +31,9 @@ def _text(value) -> str:
 
 
 def groups(path) -> list[dict]:
-    """Every trial group in recording order (read with h5py alone): attributes, committed rows, event kinds."""
+    """Every trial group in recording order (read with h5py alone): attributes, committed rows, event kinds,
+    event times. Every recorded command is checked against the limits on the way (tests/recorded_limits.py)."""
+    check_session_file(path)
     out = []
     with h5py.File(path, "r") as f:
         for name in sorted(f["trials"]):
@@ -40,5 +44,6 @@ def groups(path) -> list[dict]:
                             notes=_text(g.attrs["notes"]), time_s=g["time_s"][:n],
                             ilc_on_at_s=float(g.attrs["ilc_on_at_s"]),
                             kinds=[_text(k) for k in g["events"]["kind"][:n_ev]],
+                            event_t_s=[float(t) for t in g["events"]["t_s"][:n_ev]],
                             attrs={k: g.attrs[k] for k in g.attrs}))
     return out

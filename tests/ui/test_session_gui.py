@@ -146,8 +146,11 @@ def test_countdown_abort_at_once_reason_afterwards_estop_latches_until_rearmed(o
         ("seated/sine", "completed", ""), ("walking/passive", "aborted", "cuff slipped"),
         ("walking/passive", "aborted", "E-STOP pressed"), ("torque/more_pf", "completed", "")]
     assert g[0]["n_rows"] == 3000
-    # at real time the abort came at ≥ 1 s and the ramp out takes 0.5 s: ended far before the planned 8 s
-    assert 1000 + 500 <= g[1]["n_rows"] < 8000 - 3000
+    # the abort came at ≥ 1 s (after the ramp in), its ramp out began in that tick and the trial ended
+    # when the 0.5-s ramp did, before the planned 8 s — from the file's events, whatever the machine's pace
+    (t_abort,) = [t for k, t in zip(g[1]["kinds"], g[1]["event_t_s"]) if k == "lifecycle:ramp_out"]
+    assert 1.0 <= t_abort < 8.0 - 0.5
+    assert g[1]["n_rows"] == round((t_abort + 0.5) * 1000) + 1  # rows 0..t_abort + ramp_s, one per tick
     assert "safety:estop" in g[2]["kinds"]
     assert read_session(path).session_status == "aborted"
 
