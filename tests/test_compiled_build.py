@@ -15,26 +15,119 @@ import numpy as np
 import pytest
 
 import app.compiled as compiled
+from app.core.params import Gains
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# A closed loop whose every row is printed as float64 bytes in hex: position walking with haptics
-# and learning, then torque walking, each 4 simulated seconds (heel strikes, ramp in, ILC switch on).
-_RUN = """
-import sys, numpy as np
+# Every path of the hot path, each run digested row by row (sha256 of the float64 bytes, so a
+# difference names its case): each control mode and posture the shipped protocols use (their first
+# 3 s), walking with haptics and learning switching on, the safe paths (E-STOP, abort's ramp out, a
+# NaN sensor and a stale stream tripping the watchdog) and the recorder (every dataset and event of the
+# file a RecorderSink writes).
+_RUN = r"""
+import dataclasses, hashlib, sys, tempfile
+from pathlib import Path
+import numpy as np
 import app.compiled as c
 c.use_fresh_build()  # what every entry point does first
-from app.runtime.dryrun import simulate, walking_spec
-out = []
+import h5py
+from app.core.samples import SensorSample
+from app.devices.backend import Backend
+from app.devices.factory import make_backend
+from app.protocol.loader import load_plan
+from app.recording.recorder import SessionRecorder
+from app.recording.records import SessionMeta
+from app.recording.sink import RecorderSink
+from app.runtime.clock import VirtualClock
+from app.runtime.dryrun import walking_spec
+from app.runtime.memory import MemorySink
+from app.runtime.trial import StopRequest, run_trial
+
+class Faulty(Backend):
+    # the simulated rig, with one hostile sensor stream injected from tick `at`
+    def __init__(self, inner, at, kind):
+        self.inner, self.at, self.kind, self.k, self.last = inner, at, kind, 0, None
+    def open(self): self.inner.open()
+    def close(self): self.inner.close()
+    def set_condition(self, posture, mode): self.inner.set_condition(posture, mode)
+    def show_target(self, x): self.inner.show_target(x)
+    def set_benchtop_reference(self, v): self.inner.set_benchtop_reference(v)
+    def benchtop_measured(self): return self.inner.benchtop_measured()
+    def write(self, cmd): self.inner.write(cmd)
+    def read(self):
+        s = self.inner.read()
+        self.k += 1
+        if self.kind == "nan" and self.k == self.at:
+            return dataclasses.replace(s, wrist_angle_deg=float("nan"))
+        if self.kind == "stale" and self.k >= self.at and self.last is not None:
+            return self.last
+        self.last = s
+        return s
+
+class StopAt:
+    # the virtual clock, with a stop request (abort / E-STOP) arriving at tick `at`
+    def __init__(self, stop, at, how):
+        self.c, self.stop, self.at, self.how, self.k = VirtualClock(), stop, at, how, 0
+        self.name = self.c.name
+    def start(self): self.c.start()
+    def wait_until(self, t):
+        self.k += 1
+        if self.k == self.at:
+            getattr(self.stop, self.how)("bit-identity test")
+        return self.c.wait_until(t)
+
+def run(spec, seed=5, fault=None, stop_how=None, sink=None):
+    backend = make_backend("sim", seed=seed, device=spec.device)
+    if fault:
+        backend = Faulty(backend, 1200, fault)
+    stop = StopRequest()
+    clock = StopAt(stop, 1500, stop_how) if stop_how else VirtualClock()
+    sink = sink or MemorySink()
+    backend.open()
+    try:
+        run_trial(0, spec, backend, __import__("app.core.params", fromlist=["Fit"]).Fit(), sink, clock, stop)
+    finally:
+        backend.close()
+    return sink
+
+cases = {}
+seen = set()
+for p in sorted(Path("protocols").glob("*.yaml")):
+    for spec in load_plan(p).trials:
+        key = (spec.mode, spec.posture, spec.haptics, spec.x_axis)
+        if key not in seen:
+            seen.add(key)
+            cases["/".join(map(str, key))] = run(dataclasses.replace(spec, duration_s=3.0, ilc_last_s=None))
 for mode in ("position", "torque"):
-    sink, res, _ = simulate(walking_spec(mode=mode, duration_s=4.0, ilc_last_s=2.0), seed=5)
-    out.append(np.asarray(sink.trials[0], dtype=np.float64))
-print(c.in_use())
-print(np.concatenate(out).tobytes().hex())
+    cases[f"walk {mode} ILC"] = run(walking_spec(mode=mode, duration_s=4.0, ilc_last_s=2.0))
+walk = walking_spec(mode="position", duration_s=3.0, ilc_last_s=None)
+cases["estop"] = run(walk, stop_how="emergency_stop")
+cases["abort"] = run(walk, stop_how="abort")
+cases["nan sensor"] = run(walk, fault="nan")
+cases["stale sensor"] = run(walk, fault="stale")
+out = ["COMPILED" if c.in_use() else "PURE"]
+for name, sink in cases.items():
+    rows = np.asarray(sink.trials[0], dtype=np.float64)
+    out.append(f"{name}\t{len(rows)}\t{int(rows[:, -4].sum()) if rows.size else 0}\t"
+               f"{hashlib.sha256(rows.tobytes()).hexdigest()}")
+with tempfile.TemporaryDirectory() as d:
+    now = [0.0]
+    rec = SessionRecorder.create(d, SessionMeta(participant="B", protocol_name="bits", seed=5), clock=lambda: now[0])
+    run(walking_spec(mode="torque", duration_s=3.0), sink=RecorderSink(rec))
+    rec.close()
+    h = hashlib.sha256()
+    with h5py.File(rec.path, "r") as f:
+        g = f["trials"][sorted(f["trials"])[0]]
+        for name in sorted(g):
+            data = g[name][()]
+            h.update(name.encode() + (data.tobytes() if data.dtype.kind != "V" else repr(data.tolist()).encode()))
+        n_rows = int(g.attrs["n_rows"])
+    out.append(f"recorder file\t{n_rows}\t0\t{h.hexdigest()}")
+print("\n".join(out))
 """
 
 
-def _run(pure: bool) -> tuple[bool, np.ndarray]:
+def _run(pure: bool) -> tuple[bool, dict[str, tuple[int, int, str]]]:
     env = dict(os.environ)
     env.pop(compiled.PURE_ENV, None)
     if pure:
@@ -42,8 +135,12 @@ def _run(pure: bool) -> tuple[bool, np.ndarray]:
     proc = subprocess.run([sys.executable, "-c", _RUN], cwd=ROOT, env=env, capture_output=True, text=True,
                           timeout=600)
     assert proc.returncode == 0, proc.stderr
-    flag, data = proc.stdout.split()
-    return flag == "True", np.frombuffer(bytes.fromhex(data), dtype=np.float64)
+    flag, *lines = proc.stdout.strip().splitlines()
+    cases = {}
+    for line in lines:
+        name, n, n_safe, digest = line.split("\t")
+        cases[name] = (int(n), int(n_safe), digest)
+    return flag == "COMPILED", cases
 
 
 def _have_compiler() -> bool:
@@ -62,14 +159,26 @@ def test_the_installed_package_runs_the_compiled_hot_path():
 
 
 def test_compiled_and_pure_python_give_bit_identical_runs():
+    """Every mode, the safe paths and the recorder. In CI (CI=true) a missing build fails: the check
+    would otherwise pass by comparing nothing."""
     compiled_flag, fast = _run(pure=False)
     pure_flag, slow = _run(pure=True)
     assert not pure_flag
+    modes = {name.split("/")[0] for name in slow if "/" in name}
+    assert {"position", "torque"} <= modes and len(modes) >= 5, modes  # the benchtop tests too
+    # the safe paths really ran: E-STOP and a NaN end the trial in their tick, the abort after its
+    # 0.5-s ramp, a stale stream once it has been stale for `stale_ticks`
+    assert (slow["estop"][0], slow["nan sensor"][0], slow["abort"][0]) == (1500, 1200, 1500 + 500)
+    assert 1200 < slow["stale sensor"][0] <= 1200 + Gains().stale_ticks
+    assert all(n_safe >= 1 for name, (_, n_safe, _) in slow.items() if name != "recorder file")
+    assert slow["recorder file"][0] == 3000
     if not compiled_flag:
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"no compiled build installed in CI: {compiled.check_build()[1]}")
         pytest.skip("no compiled build installed: nothing to compare the sources with")
-    assert fast.size == slow.size > 8000 * 30
-    same = (fast == slow) | (np.isnan(fast) & np.isnan(slow))
-    assert same.all(), f"first difference at flat index {int(np.argmin(same))}"
+    differ = [name for name in slow if fast.get(name) != slow[name]]
+    assert not differ, f"compiled and pure Python differ in: {differ}"
+    assert fast.keys() == slow.keys()
 
 
 def _fake_build(root: Path) -> None:

@@ -31,6 +31,10 @@ def select_trials(plan: Plan, only: str | None) -> list[int]:
     block, _, trial = only.partition("/")
     picked = [i for i, s in enumerate(plan.trials) if s.block == block and (not trial or s.trial == trial)]
     if not picked:
+        in_block = [s.key for s in plan.trials if s.block == block]
+        if trial and in_block:  # the block exists: name its trials
+            raise ValueError(f"--only: no trial {trial!r} in block {block!r} in protocol {plan.name!r}; "
+                             f"its trials are: {', '.join(in_block)}")
         names = sorted({s.block for s in plan.trials})
         what = f"trial {trial!r} in block {block!r}" if trial else f"block {block!r}"
         raise ValueError(f"--only: no {what} in protocol {plan.name!r}; blocks are: {', '.join(names)}")

@@ -262,3 +262,25 @@ def test_the_gui_threads_leave_the_loops_core(monkeypatch):
     assert control_client.keep_off_cpu("cpu 0").startswith("cpus 1")
     monkeypatch.setattr(control_client.os, "sched_getaffinity", lambda pid: {1})
     assert control_client.keep_off_cpu("cpu 1").startswith("not changed: no CPU other")
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGHUP"])
+def test_a_signal_to_the_control_process_estops_in_that_tick_and_ends_the_trial(link_factory, sig):
+    """SIGTERM (or SIGHUP, a closed terminal) sent to the control process itself: the running trial is
+    E-STOPped — safe from the tick the handler ran, wrist torque 0 — it ends with the signal's name,
+    and the process exits cleanly (exit code 0, not killed)."""
+    link = link_factory(config())
+    sink = MemorySink()
+    link.send(StartTrial(0, spec(60.0)))
+    pump(link, sink, lambda: rows_in_trial(sink) >= 1000)
+    os.kill(link.pid, getattr(signal, sig))
+    pump(link, sink, lambda: ended(sink))
+    end = sink.records[-1]
+    assert end.status in ("aborted", "interrupted") and sig in end.reason, end
+    rows = np.asarray(sink.trials[0])
+    (estop,) = [r for r in sink.records if isinstance(r, Safety) and r.kind == "estop"]
+    k = int(np.argmax(rows[:, SAFE] == 1.0))
+    assert rows[k, TIME] == estop.t_s and np.all(rows[k:, SAFE] == 1.0) and np.all(rows[k:, WRIST] == 0.0)
+    assert np.any(np.abs(rows[:k, WRIST]) > 0.01) and len(rows) < 60_000
+    pump(link, sink, lambda: not link.alive())
+    assert link._proc.exitcode == 0  # noqa: SLF001

@@ -101,12 +101,15 @@ def test_teleop_gui_autostart_runs_the_demo_to_the_end_offscreen(tmp_path):
             assert int(g.attrs["late_ticks"]) == int(np.count_nonzero(g["late_s"][:n] > 0.001))
 
 
-def test_sigterm_aborts_the_running_trial_and_closes_the_file(tmp_path):
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_sigterm_or_ctrl_c_aborts_the_running_trial_and_closes_the_file(tmp_path, sig):
+    """SIGTERM to the GUI process; Ctrl+C as a terminal sends it, SIGINT to the whole process group (the
+    control process ignores it, the GUI decides): the trial is aborted, the file closed, exit 130."""
     env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
     proc = subprocess.Popen([sys.executable, "-m", "app", "gui", "--autostart", "--speed", "1.5",
                              "--protocol", str(ROOT / "tests" / "ui" / "short.yaml"), "--participant", "P00",
                              "--out", str(tmp_path)], cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:  # wait for the first trial's group to be written
@@ -115,7 +118,10 @@ def test_sigterm_aborts_the_running_trial_and_closes_the_file(tmp_path):
                 if files and read_session(files[0]).trials:
                     break
             time.sleep(0.05)
-        proc.send_signal(signal.SIGTERM)
+        if sig == "SIGINT":
+            os.killpg(proc.pid, signal.SIGINT)  # the terminal's Ctrl+C: every process of the group
+        else:
+            proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
@@ -123,7 +129,8 @@ def test_sigterm_aborts_the_running_trial_and_closes_the_file(tmp_path):
     info = read_session(only_file(tmp_path))
     assert info.session_status == "aborted" and not info.writer_alive
     last = info.trials[-1]  # the trial that was running when the signal came
-    assert (last.status, last.reason) == ("aborted", "SIGTERM: stopped by the operator"), (info.trials, err[-2000:])
+    assert (last.status, last.reason) == ("aborted", f"{sig}: stopped by the operator"), (info.trials, err[-2000:])
+    assert "Traceback" not in err, err[-2000:]  # the control process took no KeyboardInterrupt either
 
 
 def test_without_participant_and_protocol_the_start_dialog_comes_first(tmp_path, qapp, monkeypatch, capsys):
