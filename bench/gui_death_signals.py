@@ -54,9 +54,9 @@ def gui(times, link, gui_mb: int) -> None:
     child = ctx.Process(target=watcher, args=(times, r, os.getpid(), link), daemon=False)
     child.start()
     r.close()
-    while True:
+    held = (w, pulse, child)  # the pipe's write end and the pulse live until the kill
+    while held:
         time.sleep(1.0)
-    del w, pulse, child  # held until the kill
 
 
 def one_run(rng: random.Random, gui_mb: int) -> list[float]:
