@@ -10,6 +10,7 @@ from app.core.controller import Controller
 from app.core.kinematics import ankle_to_digits
 from app.core.params import DeviceParams, Fit, Gains
 from app.core.samples import SensorSample
+from tests.core.limits import Limits
 
 DEV, FIT = DeviceParams(), Fit()
 D0 = ankle_to_digits(0.0, FIT, DEV)
@@ -46,11 +47,11 @@ def check_limits(cmd, prev, ctrl, gains):
     lim = gains.wrist_torque_limit_nm
     assert -lim - 1e-12 <= cmd.command.wrist_torque_cmd_nm <= lim + 1e-12
     step = DEV.motor_velocity_max_deg_s * DEV.dt_s
-    sl = ctrl.safety
+    drum = Limits(DEV, gains, FIT)  # the range from the parameters, not from the safety layer under test
     for i in range(3):
         m = cmd.command.motor_angle_cmd_deg[i]
         assert math.isfinite(m)
-        assert sl.motor_min_deg[i] - 1e-9 <= m <= sl.motor_max_deg[i] + 1e-9 or prev is None
+        assert drum.drum_lo[i] - 1e-9 <= m <= drum.drum_hi[i] + 1e-9  # from the first tick: no exemption
         if prev is not None:
             assert abs(m - prev.command.motor_angle_cmd_deg[i]) <= step + 1e-9
     if prev is not None and not cmd.safe:  # the safe state drops the torque to 0 at once, by design
