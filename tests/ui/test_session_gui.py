@@ -168,7 +168,8 @@ def test_abort_or_estop_during_the_countdown_starts_nothing(open_gui, qtbot):
     assert r.counting == 0
     press(exp, Qt.Key.Key_Escape)
     assert r.counting is None and r.latched and part.is_waiting
-    qtbot.wait(1200)  # past the first countdown step: it really stopped
+    assert not r._countdown._timer.isActive()  # noqa: SLF001 - it really stopped: no step will come
+    QApplication.processEvents()
     assert r.model.running is None and r.model.trials[0].runs == 0
     r.request_quit()
     assert groups(r.recorder.path) == []
