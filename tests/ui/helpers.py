@@ -45,5 +45,6 @@ def groups(path) -> list[dict]:
                             ilc_on_at_s=float(g.attrs["ilc_on_at_s"]),
                             kinds=[_text(k) for k in g["events"]["kind"][:n_ev]],
                             event_t_s=[float(t) for t in g["events"]["t_s"][:n_ev]],
+                            safe_last=bool(g["safe"][n - 1]) if n else False,
                             attrs={k: g.attrs[k] for k in g.attrs}))
     return out

@@ -199,8 +199,9 @@ def test_through_the_real_control_process_space_starts_a_aborts_esc_estops(open_
     from app.runtime.control.api import ControlConfig
     from app.runtime.control.client import ProcessControl
 
-    link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=2.0, heartbeat_timeout_s=5.0))
-    gui = open_gui(speed=2.0, link=link)
+    # real time: the 8-s walk leaves the keys 7 s to land, however busy the machine is
+    link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=1.0, heartbeat_timeout_s=5.0))
+    gui = open_gui(speed=1.0, link=link)
     r, exp = gui.runner, gui.experimenter
     qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
     click_trial(qtbot, exp, 1)
@@ -219,8 +220,12 @@ def test_through_the_real_control_process_space_starts_a_aborts_esc_estops(open_
     g = groups(path)
     assert [(x["key"], x["status"], x["reason"]) for x in g] == [
         ("walking/passive", "aborted", "participant tired"), ("walking/passive", "aborted", "E-STOP pressed")]
-    assert 500 + 500 <= g[0]["n_rows"] < 8000
-    assert "safety:estop" in g[1]["kinds"] and g[1]["n_rows"] < 8000
+    # A: the ramp out began in the tick the abort arrived (after 0.5 s) and the trial ended with it
+    (t_abort,) = [t for k, t in zip(g[0]["kinds"], g[0]["event_t_s"]) if k == "lifecycle:ramp_out"]
+    assert 0.5 <= t_abort < 8.0 - 0.5 and g[0]["n_rows"] == round((t_abort + 0.5) * 1000) + 1
+    # Esc: the E-STOP's tick is the trial's last row, and it is safe (same tick, in the file)
+    (t_estop,) = [t for k, t in zip(g[1]["kinds"], g[1]["event_t_s"]) if k == "safety:estop"]
+    assert g[1]["n_rows"] == round(t_estop * 1000) + 1 < 8000 and g[1]["safe_last"]
 
 
 def test_quit_during_a_trial_asks_then_aborts_it(open_gui, qtbot):
