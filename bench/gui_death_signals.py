@@ -88,7 +88,7 @@ def main() -> None:
     runs = []
     for k in range(a.runs):
         runs.append(one_run(rng, a.gui_mb))
-        print(f"run {k + 1:2d}: " + ", ".join(f"{n} {ms:6.2f} ms" for n, ms in zip(NOTICES, runs[-1])))
+        print(f"run {k + 1:2d}: " + ", ".join(f"{n} {ms:6.2f} ms" for n, ms in zip(NOTICES, runs[-1], strict=True)))
     for i, name in enumerate(NOTICES):
         ok = [r[i] for r in runs if r[i] == r[i]]
         print(f"GUI {a.gui_mb} MB killed -> {name}: {len(ok)}/{a.runs} runs, median "

@@ -6,13 +6,15 @@ loop's clock (`TRIAL_WALL0 + time_s + late_s`, CLOCK_MONOTONIC) is compared with
 import time
 
 import numpy as np
+import pytest
 
 from app.recording.schema import ROW_FIELDS
 from app.runtime.control.api import EStop, StartTrial
+from app.runtime.control.client import ProcessControl
 from app.runtime.control.process import TRIAL_WALL0
 from app.runtime.memory import MemorySink
 from app.runtime.stream import Safety
-from tests.control.test_control_process import config, ended, link_factory, pump, rows_in_trial, spec  # noqa: F401
+from tests.control.test_control_process import config, ended, pump, rows_in_trial, spec
 
 SAFE, WRIST, TIME, LATE = (ROW_FIELDS.index(n) for n in ("safe", "wrist_torque_cmd_nm", "time_s", "late_s"))
 CHECK_S = 0.0005
@@ -20,8 +22,15 @@ CHECK_S = 0.0005
 (microseconds) is taken by the tick that had just started; half a tick covers it."""
 
 
-def test_estop_is_safe_from_the_first_tick_that_starts_after_it_was_sent(link_factory):
-    link = link_factory(config(speed=1.0))
+@pytest.fixture
+def link():
+    made = ProcessControl(config(speed=1.0), hang_timeout_s=10.0)
+    made.start()
+    yield made
+    made.close()
+
+
+def test_estop_is_safe_from_the_first_tick_that_starts_after_it_was_sent(link):
     sink = MemorySink()
     link.send(StartTrial(0, spec(60.0)))
     pump(link, sink, lambda: rows_in_trial(sink) >= 1000)

@@ -55,11 +55,11 @@ def _usable_cycles(g: h5py.Group, ramp_s: float = 0.5) -> list[tuple[int, int]]:
     hs = np.flatnonzero(g["heel_strike"][:n])
     ev = g["events"][: int(g.attrs["n_events"])]
     kinds, ev_t = [_text(k) for k in ev["kind"]], ev["t_s"]
-    t_in = [t for k, t in zip(kinds, ev_t) if k.endswith("ramp_in")]
-    t_out = [t for k, t in zip(kinds, ev_t) if k.endswith("ramp_out")]
+    t_in = [t for k, t in zip(kinds, ev_t, strict=True) if k.endswith("ramp_in")]
+    t_out = [t for k, t in zip(kinds, ev_t, strict=True) if k.endswith("ramp_out")]
     out_from = min([time[-1] - ramp_s, *t_out])
     cycles = []
-    for a, b in zip(hs[:-1], hs[1:]):
+    for a, b in zip(hs[:-1], hs[1:], strict=True):
         ta, tb = time[a], time[b - 1]
         if ta < time[-1] - 30.0:
             continue

@@ -98,13 +98,16 @@ def test_countdown_abort_at_once_reason_afterwards_estop_latches_until_rearmed(o
     qtbot.waitUntil(lambda: QApplication.activeWindow() is exp, timeout=WAIT_MS)
     assert part.is_waiting and r.model.selected == 0
 
+    # what both windows show when the trial starts, noted by the start signal itself: at 8x the 3-s
+    # trial runs 0.4 s, which a busy machine's polling can miss entirely
+    at_start: list = []
+    r.trial_started.connect(lambda i: at_start.append((i, part.is_waiting, exp.countdown_label.isVisible())))
     click(qtbot, exp.buttons["start"])
     assert r.model.running is None and r.counting == 0, "nothing moves before the countdown"
     assert exp.countdown_label.isVisible() and "seated/sine starts in 3" in exp.countdown_label.text()
     assert "Get ready" in part.waiting.text() and part.waiting.text().endswith("3")
-    qtbot.waitUntil(lambda: r.model.running == 0, timeout=WAIT_MS)
-    assert not part.is_waiting and not exp.countdown_label.isVisible()
     qtbot.waitUntil(lambda: r.model.trials[0].status == "completed", timeout=WAIT_MS)
+    assert at_start == [(0, False, False)], "the trial started after the countdown, the waiting screens gone"
     assert r.model.selected == 1 and part.is_waiting
 
     r.link.speed = 1.0  # the 8-s walk at real time: the abort lands seconds before its planned end
@@ -115,7 +118,7 @@ def test_countdown_abort_at_once_reason_afterwards_estop_latches_until_rearmed(o
     assert seen["reason_meanwhile"] == ABORT_NO_REASON
     assert r.model.trials[1].reason == "cuff slipped" and r.model.selected == 1
 
-    r.link.speed = 4.0
+    # still real time: at 4x the walk would last 2 s, a window a busy machine's polling can miss
     start_and_wait_running(qtbot, r, exp, 1)
     press(part, Qt.Key.Key_Escape)  # Esc is E-STOP in the participant's window too
     qtbot.waitUntil(lambda: r.model.trials[1].runs == 2 and r.model.trials[1].status == "aborted",
@@ -148,7 +151,7 @@ def test_countdown_abort_at_once_reason_afterwards_estop_latches_until_rearmed(o
     assert g[0]["n_rows"] == 3000
     # the abort came at ≥ 1 s (after the ramp in), its ramp out began in that tick and the trial ended
     # when the 0.5-s ramp did, before the planned 8 s — from the file's events, whatever the machine's pace
-    (t_abort,) = [t for k, t in zip(g[1]["kinds"], g[1]["event_t_s"]) if k == "lifecycle:ramp_out"]
+    (t_abort,) = [t for k, t in zip(g[1]["kinds"], g[1]["event_t_s"], strict=True) if k == "lifecycle:ramp_out"]
     assert 1.0 <= t_abort < 8.0 - 0.5
     assert g[1]["n_rows"] == round((t_abort + 0.5) * 1000) + 1  # rows 0..t_abort + ramp_s, one per tick
     assert "safety:estop" in g[2]["kinds"]
@@ -221,10 +224,10 @@ def test_through_the_real_control_process_space_starts_a_aborts_esc_estops(open_
     assert [(x["key"], x["status"], x["reason"]) for x in g] == [
         ("walking/passive", "aborted", "participant tired"), ("walking/passive", "aborted", "E-STOP pressed")]
     # A: the ramp out began in the tick the abort arrived (after 0.5 s) and the trial ended with it
-    (t_abort,) = [t for k, t in zip(g[0]["kinds"], g[0]["event_t_s"]) if k == "lifecycle:ramp_out"]
+    (t_abort,) = [t for k, t in zip(g[0]["kinds"], g[0]["event_t_s"], strict=True) if k == "lifecycle:ramp_out"]
     assert 0.5 <= t_abort < 8.0 - 0.5 and g[0]["n_rows"] == round((t_abort + 0.5) * 1000) + 1
     # Esc: the E-STOP's tick is the trial's last row, and it is safe (same tick, in the file)
-    (t_estop,) = [t for k, t in zip(g[1]["kinds"], g[1]["event_t_s"]) if k == "safety:estop"]
+    (t_estop,) = [t for k, t in zip(g[1]["kinds"], g[1]["event_t_s"], strict=True) if k == "safety:estop"]
     assert g[1]["n_rows"] == round(t_estop * 1000) + 1 < 8000 and g[1]["safe_last"]
 
 
