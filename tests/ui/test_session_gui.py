@@ -249,7 +249,7 @@ def test_quit_during_a_trial_asks_then_aborts_it(open_gui, qtbot):
 
 
 def test_control_process_death_shows_a_banner_and_marks_the_trial_interrupted(open_gui, qtbot):
-    gui = open_gui(speed=4.0)
+    gui = open_gui(speed=2.0)  # the 8-s walk lasts 4 s: the kill lands inside it on a busy machine too
     r, exp = gui.runner, gui.experimenter
     click_trial(qtbot, exp, 1)
     click(qtbot, exp.buttons["start"])
@@ -273,8 +273,8 @@ def test_killing_the_control_process_shows_the_banner_and_the_file_says_interrup
     from app.runtime.control.api import ControlConfig
     from app.runtime.control.client import ProcessControl
 
-    link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=4.0))
-    gui = open_gui(speed=4.0, link=link)
+    link = ProcessControl(ControlConfig(seed=0, fit=Fit(), speed=2.0))
+    gui = open_gui(speed=2.0, link=link)
     r, exp = gui.runner, gui.experimenter
     click_trial(qtbot, exp, 1)
     click(qtbot, exp.buttons["start"])
