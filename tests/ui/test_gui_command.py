@@ -17,6 +17,7 @@ import pytest
 from app.recording.reader import SessionFileError, read_session
 from app.runtime.headless import run_command
 from app.ui.main import gui_command
+from tests.recorded_limits import check_session_file
 from tests.ui.conftest import gui_args, run_args
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -24,8 +25,10 @@ WAIT_MS = 30_000
 
 
 def only_file(folder: Path) -> Path:
+    """The one session file in `folder`, its every recorded command checked against the limits."""
     files = sorted(folder.glob("*.h5"))
     assert len(files) == 1, files
+    check_session_file(files[0])
     return files[0]
 
 
