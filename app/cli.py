@@ -6,6 +6,8 @@
     teleop analyze SESSION.h5 ...         the paper's analysis: table, summary.json, figures, report
     teleop gui ...                        the session GUI (experimenter + participant windows)
     teleop rig check|serve ...            rig files, the target emulator (docs/hardware.md)
+    teleop cohort PROTOCOL... --participants N --out DIR   a virtual cohort on Dask (docs/cohort.md)
+    teleop cohort-analyze DIR             the cohort's group statistics, power and report
 
 Exit codes: 0 success; 2 bad input (the message says what to fix); 3 a trial was aborted or
 interrupted; 130 stopped by Ctrl+C.
@@ -57,6 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     a = sub.add_parser("analyze", help="the paper's analysis of a session file", add_help=False)
     a.add_argument("rest", nargs=argparse.REMAINDER)
+    for name, what in (("cohort", "run protocols for a virtual cohort of simulated participants on Dask"),
+                       ("cohort-analyze", "group statistics, power analysis and report of a cohort folder")):
+        sub.add_parser(name, help=what, add_help=False).add_argument("rest", nargs=argparse.REMAINDER)
 
     g = sub.add_parser("gui", help="the session GUI on the simulated rig")
     g.add_argument("--backend", default="sim", choices=("sim",))
@@ -202,6 +207,10 @@ def _main(argv: list[str] | None) -> int:
         from app.analysis.command import analyze_main
 
         return analyze_main(argv[1:])
+    if argv[:1] in (["cohort"], ["cohort-analyze"]):
+        from app.cohort import command
+
+        return (command.cohort_main if argv[0] == "cohort" else command.analyze_main)(argv[1:])
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()

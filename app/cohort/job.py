@@ -1,0 +1,149 @@
+"""One participant's sessions, run on a Dask worker: every protocol (day) in order, in one task, so
+days follow each other in one process (a learning state carried from one day to the next plugs in at
+`run_participant`, between two `run_one_session` calls; docs/cohort.md).
+
+Resume rule (per session, from the session file's own status through `app.recording.reader`, never
+from a file merely existing): a file whose every planned trial is `completed` is skipped; a file with
+trials left (an interrupted or aborted run) is continued with the `teleop run --resume` rule (the
+first trial not completed is re-run from its start); no usable file → a new session. A failure (an
+exception, or a trial that did not complete) ends the participant's run — later days are not run, as
+they would start from a state the participant never reached — and is returned with the seed and a
+traceback summary; it never raises out of the task.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import app.compiled
+
+COMPLETED = "completed"
+FAILED = "failed"
+NOT_RUN = "not_run"
+
+
+@dataclass(frozen=True)
+class SessionJob:
+    """One protocol (day) of one participant: where its file lives and what protocol file it runs."""
+
+    day: int
+    protocol_name: str
+    protocol_path: str
+    """The protocol file the session runs (the participant's copy when gains are varied)."""
+    session_dir: str
+
+
+@dataclass(frozen=True)
+class ParticipantJob:
+    participant_id: str
+    seed: int
+    sessions: tuple[SessionJob, ...]
+    backend: str = "sim"
+
+
+def find_session(session_dir: str, participant: str, protocol_yaml: str,
+                 keys: list[str]) -> tuple[str, str, int]:
+    """(path, status, first trial to run) of this session's file in `session_dir`, or ("", "", 0).
+
+    A file counts when its participant and protocol text are this session's. Status: `completed`
+    (every trial of `keys` completed: skip), `resumable`, or `busy` (another live writer)."""
+    from app.recording.reader import SessionFileError, read_session, resume_point
+
+    best: tuple[str, str, int] = ("", "", 0)
+    for path in sorted(Path(session_dir).glob("*.h5")):
+        try:
+            info = read_session(path)
+        except SessionFileError:
+            continue  # a file broken before its header: not this session's; a new one is made
+        if str(info.attrs.get("participant", "")) != participant or str(info.attrs.get("protocol_yaml", "")) != protocol_yaml:
+            continue
+        if info.writer_alive:
+            return str(path), "busy", 0
+        start = resume_point(info, keys)
+        if start >= len(keys):
+            return str(path), COMPLETED, start
+        if not best[0]:
+            best = (str(path), "resumable", start)
+    return best
+
+
+def _args(job: ParticipantJob, s: SessionJob, resume: str) -> argparse.Namespace:
+    return argparse.Namespace(resume=resume or None, protocol=s.protocol_path, rig=None, backend=job.backend,
+                              participant=job.participant_id, out=s.session_dir, toe_offset_deg=None,
+                              height_m=None, wrist_side=None, seed=job.seed, speed="max", only=None)
+
+
+def run_one_session(job: ParticipantJob, s: SessionJob) -> dict[str, Any]:
+    """Run (or continue, or skip) one session; the session's record for the manifest."""
+    from app.protocol.loader import load_plan
+    from app.recording.reader import read_session
+    from app.recording.sink import RecorderSink
+    from app.runtime.clock import VirtualClock
+    from app.runtime.headless import prepare
+    from app.runtime.session import run_session
+    from app.runtime.trial import StopRequest
+
+    checked = load_plan(s.protocol_path)
+    path, status, start = find_session(s.session_dir, job.participant_id, checked.yaml_text,
+                                       [t.key for t in checked.trials])
+    record: dict[str, Any] = {"day": s.day, "protocol": s.protocol_name, "protocol_path": s.protocol_path}
+    if status == COMPLETED:
+        return {**record, "path": path, "status": COMPLETED, "action": "skipped (already completed)", "wall_s": 0.0}
+    if status == "busy":
+        raise RuntimeError(f"{path} is being recorded by another live process; stop that run first")
+    t0 = time.monotonic()
+    plan, indices, recorder, fit, seed, participant, backend = prepare(_args(job, s, path if status else ""))
+    try:
+        result = run_session(plan, indices, backend, fit, RecorderSink(recorder), VirtualClock(), StopRequest(),
+                             participant, job.backend, seed)
+    finally:
+        recorder.close()
+    info = read_session(recorder.path)
+    action = f"resumed from trial {start + 1}" if status else "run"
+    out = {**record, "path": str(recorder.path), "status": info.session_status, "action": action,
+           "wall_s": round(time.monotonic() - t0, 3)}
+    if result.status != COMPLETED:
+        out["reason"] = result.reason
+    return out
+
+
+def _summary(exc: BaseException) -> str:
+    """The last frames and the error, a few lines (the manifest is for reading)."""
+    frames = traceback.extract_tb(exc.__traceback__)[-4:]
+    lines = [f"{Path(f.filename).name}:{f.lineno} in {f.name}" for f in frames]
+    return " <- ".join(reversed(lines)) + f": {type(exc).__name__}: {exc}"
+
+
+def run_participant(job: ParticipantJob) -> dict[str, Any]:
+    """Every session of one participant, in day order. Never raises: a failure is in the result."""
+    app.compiled.use_fresh_build(warn=False)  # a fresh worker process: before any hot-path import
+    t0 = time.monotonic()
+    sessions: list[dict[str, Any]] = []
+    error: dict[str, Any] | None = None
+    for s in job.sessions:
+        if error is not None:
+            sessions.append({"day": s.day, "protocol": s.protocol_name, "status": NOT_RUN,
+                             "action": f"not run: day {error['day']} failed"})
+            continue
+        try:
+            rec = run_one_session(job, s)
+        except BaseException as exc:  # noqa: BLE001 - reported with the seed, never lost
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            error = {"day": s.day, "protocol": s.protocol_name, "seed": job.seed, "type": type(exc).__name__,
+                     "message": str(exc), "traceback": _summary(exc)}
+            sessions.append({"day": s.day, "protocol": s.protocol_name, "status": FAILED, "action": "failed"})
+            continue
+        sessions.append(rec)
+        if rec["status"] != COMPLETED:
+            error = {"day": s.day, "protocol": s.protocol_name, "seed": job.seed, "type": "TrialNotCompleted",
+                     "message": f"session ended {rec['status']}: {rec.get('reason', '')}",
+                     "traceback": f"{rec.get('path', '')}: see its trials' status and reason"}
+    return {"id": job.participant_id, "seed": job.seed, "status": FAILED if error else COMPLETED,
+            "sessions": sessions, "error": error, "wall_s": round(time.monotonic() - t0, 3),
+            "hot_path": app.compiled.STATUS[1]}
