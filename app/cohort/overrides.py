@@ -70,6 +70,7 @@ def write_override(source: Path, gains: dict[str, float], dest: Path, note: str)
     try:
         return load_plan(dest)
     except ProtocolError as err:
+        dest.unlink(missing_ok=True)  # nothing runs: leave no invalid copy behind
         drawn = ", ".join(f"{k}={v:.6g}" for k, v in gains.items())
         raise OverrideError(f"{note}: the drawn gains ({drawn}) make {source} invalid: "
                             + " | ".join(err.messages) + "; narrow the --vary range") from None

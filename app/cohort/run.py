@@ -110,8 +110,10 @@ def _lost(job: ParticipantJob, exc: BaseException) -> dict[str, Any]:
                       "message": str(exc) or repr(exc), "traceback": "the Dask task did not return (worker lost?)"}}
 
 
-def run_cohort(req: CohortRequest, log: TextIO = sys.stderr, dashboard: str | None = None) -> dict[str, Any]:
-    """Run the cohort; returns the final manifest. Raises CohortInputError before anything runs."""
+def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | None = None) -> dict[str, Any]:
+    """Run the cohort; returns the final manifest. Raises CohortInputError before anything runs.
+    Progress: one line per finished participant on `log` (default: stderr)."""
+    log = log or sys.stderr
     from app.cohort.cluster import cohort_client, describe
     from app.cohort.manifest import ManifestError
 

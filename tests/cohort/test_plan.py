@@ -1,0 +1,88 @@
+"""The cohort's plan: participants drawn from the cohort seed, varied gains, and bad input refused
+(exit 2) before anything runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from app.cli import main
+from app.cohort.plan import PlanError, Vary, draw_participants, parse_vary
+
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
+DAY1 = str(FIXTURES / "cohort_day1.yaml")
+
+
+def test_participants_are_distinct_seeds_stable_as_the_cohort_grows() -> None:
+    small = draw_participants(5, cohort_seed=11)
+    big = draw_participants(50, cohort_seed=11)
+    assert big[:5] == small
+    assert len({p.seed for p in big}) == 50
+    assert [p.participant_id for p in small] == ["P001", "P002", "P003", "P004", "P005"]
+    assert {p.seed for p in draw_participants(5, cohort_seed=12)}.isdisjoint({p.seed for p in small})
+
+
+def test_varied_gains_are_uniform_in_the_range_and_seeded() -> None:
+    people = draw_participants(400, 3, (Vary("k_t", 0.004, 0.008),))
+    k_t = [p.gains["k_t"] for p in people]
+    assert all(0.004 <= v <= 0.008 for v in k_t)
+    assert 0.0059 < sum(k_t) / len(k_t) < 0.0061  # uniform mean 0.006 (SD of the mean 0.00006)
+    assert sum(v < 0.005 for v in k_t) in range(80, 121)  # a quarter of the range: ~100 of 400
+    assert draw_participants(400, 3, (Vary("k_t", 0.004, 0.008),)) == people
+
+
+@pytest.mark.parametrize("text", ["k_t", "k_t=1", "k_t=a:b", "k_t=2:1"])
+def test_vary_form_is_checked(text: str) -> None:
+    with pytest.raises(PlanError, match="--vary"):
+        parse_vary(text)
+
+
+def test_unknown_gain_lists_the_allowed_ones() -> None:
+    with pytest.raises(PlanError, match="allowed: alpha, .*k_t"):
+        parse_vary("kt=0:1")
+
+
+def _cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    rc = main(args)
+    return rc, capsys.readouterr().err
+
+
+def test_a_gain_outside_its_bounds_exits_2_before_anything_runs(tmp_path: Path, capsys) -> None:
+    rc, err = _cli(["cohort", DAY1, "--participants", "3", "--vary", "k_t=0.5:1.5", "--out", str(tmp_path / "c")], capsys)
+    assert rc == 2
+    assert "k_t" in err and "0–0.02" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "c" / "manifest.json").exists() and not (tmp_path / "c" / "sessions").exists()
+
+
+def test_drawn_gains_go_through_the_protocols_own_checks(tmp_path: Path, capsys) -> None:
+    """α near 2 is within α's bounds but drives the ankle beyond its range on this trajectory: the
+    protocol loader says so, with the file and line, and nothing runs."""
+    out = tmp_path / "c"
+    rc, err = _cli(["cohort", DAY1, "--participants", "2", "--vary", "alpha=1.9:2.0", "--out", str(out)], capsys)
+    assert rc == 2
+    assert "ankle range" in err and "P001" in err and ".yaml:" in err
+    assert not (out / "sessions").exists() and not list(out.rglob("*.yaml"))
+
+
+def test_each_participant_runs_a_copy_of_the_protocol_with_its_gains(tmp_path: Path) -> None:
+    from app.cohort.run import CohortRequest, build_jobs
+
+    src = tmp_path / "p.yaml"
+    data = yaml.safe_load(Path(DAY1).read_text())
+    data["blocks"][1]["gains"] = {"k_t": 0.001}  # a block's own value, which the varied one replaces
+    src.write_text(yaml.safe_dump(data))
+    jobs, head, people = build_jobs(CohortRequest((str(src),), 3, 5, (Vary("k_t", 0.004, 0.008),), str(tmp_path / "c")))
+    from app.protocol.loader import load_plan
+
+    for job, person in zip(jobs, people):
+        plan = load_plan(job.sessions[0].protocol_path)
+        assert {t.gains.k_t for t in plan.trials} == {person.gains["k_t"]}
+        assert job.seed == person.seed
+    assert head["vary"] == ["k_t=0.004:0.008"]
+
+
+def test_two_protocols_of_one_name_are_refused(tmp_path: Path, capsys) -> None:
+    rc, err = _cli(["cohort", DAY1, DAY1, "--participants", "2", "--out", str(tmp_path / "c")], capsys)
+    assert rc == 2 and "share a name" in err
