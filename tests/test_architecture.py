@@ -4,6 +4,9 @@
 - only app/ui and app/cli.py import app.ui; only app/ui imports Qt; app/ui imports no app.devices;
 - app/analysis imports neither app.runtime nor app.ui (nor app.devices), and reads session files
   through app.recording.reader only (no h5py of its own);
+- app/cohort imports only itself, app.runtime, app.recording, app.analysis, app.protocol, app.core and
+  the package root (never app.ui or app.devices); only app/cli.py imports app/cohort; only app/cohort
+  imports dask;
 - no import circle between app modules (lazy imports inside functions count too);
 - outside app/devices (and the tests) no module constructs a backend class: they ask
   `app.devices.factory.make_backend` for one;
@@ -92,6 +95,23 @@ def test_the_analysis_imports_neither_the_runtime_nor_the_gui() -> None:
     bad = sorted((m, d) for m, deps in graph.items() if m.startswith("app.analysis")
                  for d in deps if d.startswith(("app.runtime", "app.ui", "app.devices")))
     assert bad == []
+
+
+COHORT_MAY_IMPORT = ("app.cohort", "app.runtime", "app.recording", "app.analysis", "app.protocol", "app.core")
+COHORT_ROOT_MODULES = {"app", "app.compiled", "app.cli_paths"}
+
+
+def test_the_cohort_uses_the_runtime_recording_and_analysis_and_nothing_above() -> None:
+    graph = _imports()
+    bad = sorted((m, d) for m, deps in graph.items() if m.startswith("app.cohort")
+                 for d in deps if not (d.startswith(COHORT_MAY_IMPORT) or d in COHORT_ROOT_MODULES))
+    assert bad == []
+    users = sorted(m for m, deps in graph.items() if not m.startswith("app.cohort")
+                   for d in deps if d.startswith("app.cohort") and m != "app.cli")
+    assert users == []
+    dask_users = sorted(_rel(p) for p in _sources() if not _rel(p).startswith("app/cohort/")
+                        and any(n.split(".")[0] in ("dask", "distributed") for n in _all_imports(p)))
+    assert dask_users == []
 
 
 def test_the_analysis_reads_session_files_through_the_reader_only() -> None:
