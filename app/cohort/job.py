@@ -122,7 +122,7 @@ def _summary(exc: BaseException) -> str:
 def run_participant(job: ParticipantJob) -> dict[str, Any]:
     """Every session of one participant, in day order. Never raises: a failure is in the result."""
     app.compiled.use_fresh_build(warn=False)  # a fresh worker process: before any hot-path import
-    t0 = time.monotonic()
+    t0, cpu0 = time.monotonic(), time.process_time()
     sessions: list[dict[str, Any]] = []
     error: dict[str, Any] | None = None
     for s in job.sessions:
@@ -146,4 +146,4 @@ def run_participant(job: ParticipantJob) -> dict[str, Any]:
                      "traceback": f"{rec.get('path', '')}: see its trials' status and reason"}
     return {"id": job.participant_id, "seed": job.seed, "status": FAILED if error else COMPLETED,
             "sessions": sessions, "error": error, "wall_s": round(time.monotonic() - t0, 3),
-            "hot_path": app.compiled.STATUS[1]}
+            "cpu_s": round(time.process_time() - cpu0, 3), "hot_path": app.compiled.STATUS[1]}

@@ -139,6 +139,8 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
               file=log, flush=True)
         from dask.distributed import as_completed
 
+        t_submit = time.monotonic()
+        manifest["cluster_start_s"] = round(t_submit - t0, 3)
         futures = {client.submit(run_participant, job, pure=False): job for job in jobs}
         done = 0
         for fut in as_completed(list(futures)):
@@ -151,6 +153,7 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
             done += 1
             write_manifest(out, manifest)
             print(f"{_bar(done, len(jobs))} {_line(result)}", file=log, flush=True)
+        manifest["run_s"] = round(time.monotonic() - t_submit, 3)
     manifest["finished"] = now_iso()
     manifest["wall_s"] = round(time.monotonic() - t0, 3)
     write_manifest(out, manifest)
