@@ -17,7 +17,8 @@ class ClusterError(RuntimeError):
 
 
 @contextmanager
-def cohort_client(workers: int = 0, scheduler: str = "", dashboard: str | None = None) -> Iterator[Any]:
+def cohort_client(workers: int = 0, scheduler: str = "", dashboard: str | None = None,
+                  connect_timeout_s: float = 15.0) -> Iterator[Any]:
     """A `dask.distributed.Client`: on `scheduler` when given, else on a new LocalCluster of `workers`
     processes (0: one per core) on 127.0.0.1. `dashboard`: an address such as "127.0.0.1:8787"
     (None: no dashboard)."""
@@ -27,10 +28,10 @@ def cohort_client(workers: int = 0, scheduler: str = "", dashboard: str | None =
 
     if scheduler:
         try:
-            client = Client(scheduler, timeout="15s")
+            client = Client(scheduler, timeout=f"{connect_timeout_s}s")
         except (OSError, TimeoutError) as err:
-            raise ClusterError(f"--scheduler {scheduler}: cannot reach the scheduler ({err}); start it with "
-                               "`dask scheduler` and check the address") from None
+            raise ClusterError(f"--scheduler {scheduler}: cannot reach the scheduler within "
+                               f"{connect_timeout_s:g} s ({err}); start it with `dask scheduler` and check the address") from None
         try:
             yield client
         finally:

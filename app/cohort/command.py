@@ -28,6 +28,8 @@ def cohort_parser() -> argparse.ArgumentParser:
                        help="worker processes of the local cluster (default: one per core)")
     where.add_argument("--scheduler", default="", metavar="ADDRESS",
                        help="an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (--out must be shared with its workers)")
+    p.add_argument("--scheduler-timeout-s", type=float, default=15.0, metavar="S",
+                   help="how long to try reaching --scheduler (default 15 s)")
     p.add_argument("--dashboard", default=None, metavar="HOST:PORT",
                    help="serve the local cluster's Dask dashboard there (e.g. 127.0.0.1:8787); default none")
     p.add_argument("--backend", default="sim", help="the rig of every session (default: sim)")
@@ -55,7 +57,7 @@ def cohort_main(argv: list[str]) -> int:
         if len({v.gain for v in varies}) != len(varies):
             raise PlanError("--vary: each gain at most once")
         req = CohortRequest(tuple(args.protocols), args.participants, args.seed, varies, args.out,
-                            args.workers, args.scheduler, args.backend)
+                            args.workers, args.scheduler, args.backend, args.scheduler_timeout_s)
         manifest = run_cohort(req, dashboard=args.dashboard)
     except (PlanError, CohortInputError, ClusterError) as err:
         print(f"teleop cohort: {err}", file=sys.stderr)

@@ -34,6 +34,8 @@ class CohortRequest:
     workers: int = 0
     scheduler: str = ""
     backend: str = "sim"
+    connect_timeout_s: float = 15.0
+    """How long to try reaching `scheduler`."""
 
 
 def _load(path: str) -> Plan:
@@ -134,7 +136,7 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
                 "participants": sorted(by_id.values(), key=lambda p: int(p.get("index", 0)))}
     write_manifest(out, manifest)
     t0 = time.monotonic()
-    with cohort_client(req.workers, req.scheduler, dashboard) as client:
+    with cohort_client(req.workers, req.scheduler, dashboard, req.connect_timeout_s) as client:
         print(f"teleop cohort: {len(jobs)} participant(s) x {len(req.protocols)} protocol(s) on {describe(client)}",
               file=log, flush=True)
         from dask.distributed import as_completed

@@ -1,0 +1,42 @@
+"""`--scheduler ADDRESS`: the same command on a cluster that is already running (here one on
+127.0.0.1 started by the test, as `dask scheduler` / `dask worker` would be on other machines)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import logging
+from pathlib import Path
+
+from dask.distributed import LocalCluster
+
+from app.cli import main
+
+TINY = str(Path(__file__).resolve().parents[1] / "fixtures" / "cohort_tiny.yaml")
+
+
+def test_a_cohort_runs_on_an_existing_cluster(tmp_path: Path) -> None:
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster:
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            rc = main(["cohort", TINY, "--participants", "2", "--scheduler", cluster.scheduler_address,
+                       "--out", str(tmp_path), "--no-analyze"])
+    assert rc == 0, err.getvalue()
+    assert f"Dask scheduler {cluster.scheduler_address}: 1 worker(s)" in err.getvalue()
+    m = json.loads((tmp_path / "manifest.json").read_text())
+    assert [p["status"] for p in m["participants"]] == ["completed", "completed"]
+    assert len(list(tmp_path.rglob("*.h5"))) == 2
+
+
+def test_an_unreachable_scheduler_is_bad_input(tmp_path: Path, capsys) -> None:
+    import socket
+
+    with socket.socket() as s:  # a loopback port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    rc = main(["cohort", TINY, "--participants", "1", "--scheduler", f"tcp://127.0.0.1:{port}",
+               "--scheduler-timeout-s", "1", "--out", str(tmp_path), "--no-analyze"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "cannot reach the scheduler" in err and len(err.strip().splitlines()) == 1
