@@ -42,7 +42,7 @@ def cohort_client(workers: int = 0, scheduler: str = "", dashboard: str | None =
     # port 8787: an ephemeral loopback port instead, so two cohorts never contend for it
     quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": f"{LOOPBACK}:0"}}
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK,
-                           dashboard_address=dashboard, silence_logs=logging.ERROR, **quiet)
+                           dashboard_address=dashboard, silence_logs=logging.CRITICAL, **quiet)
     try:
         client = Client(cluster)
         try:
