@@ -50,6 +50,8 @@ class Comparison:
     """Participants for α = 0.05 and 80 % power at this d_z (None: not reachable)."""
     power_simulated: float
     """Fraction of resampled cohorts of `n_needed` participants whose t-test detects the effect."""
+    note: str = ""
+    """Why a statistic is missing (e.g. every participant's difference is the same)."""
 
     @property
     def n(self) -> int:
@@ -107,8 +109,15 @@ def compare(name: str, metric: str, label_a: str, label_b: str, ids: list[str], 
             sim = simulated_power(diff, needed, ALPHA, reps=2000, seed=seed)
         if np.any(diff != 0):
             p_w = float(stats.wilcoxon(xb, xa).pvalue)
+    note = ""
+    if n > 1 and not sd > 0:
+        note = ("every participant's difference is the same" + (" (zero: the conditions gave identical values, "
+                "as two days do when no learning state carries over between them)" if mean == 0 else "")
+                + "; no test or effect size")
+    elif needed is not None and needed > 2000:
+        note = "the participants needed exceed 2000: the resampling check was not run"
     return Comparison(name, metric, label_a, label_b, tuple(ids), tuple(a), tuple(b), mean, sd, ci, t, p_t, p_w,
-                      d_z, ci_dz, needed, sim)
+                      d_z, ci_dz, needed, sim, note)
 
 
 def _walking(rows: list[Row]) -> list[Row]:

@@ -42,20 +42,20 @@ def comparison_record(c: Comparison) -> dict[str, Any]:
             "mean_diff": num(c.mean_diff), "sd_diff": num(c.sd_diff), "ci95_diff": [num(v) for v in c.ci_diff],
             "t": num(c.t), "p_ttest_rel": num(c.p_t), "p_wilcoxon": num(c.p_wilcoxon), "d_z": num(c.d_z),
             "ci95_d_z_bootstrap": [num(v) for v in c.ci_d_z], "n_needed_alpha05_power80": c.n_needed,
-            "power_simulated_at_n_needed": num(c.power_simulated)}
+            "power_simulated_at_n_needed": num(c.power_simulated), "note": c.note}
 
 
 def _stats_table(comps: list[Comparison]) -> str:
     head = ("comparison", "metric", "n", "mean a", "mean b", "mean diff [95 % CI]", "t", "p (paired t)",
-            "p (Wilcoxon)", "d_z [95 % CI, bootstrap]", f"n for {POWER:.0%} power", "simulated power at that n")
+            "p (Wilcoxon)", "d_z [95 % CI, bootstrap]", f"n for {POWER:.0%} power", "simulated power at that n", "note")
     rows = []
     for c in comps:
         ma, mb = sum(c.a) / c.n, sum(c.b) / c.n
         needed = "not reachable" if c.n_needed is None else str(c.n_needed)
         cells = (c.name, c.metric, c.n, _f(ma), _f(mb), f"{_f(c.mean_diff)} [{_f(c.ci_diff[0])}, {_f(c.ci_diff[1])}]",
                  _f(c.t), _f(c.p_t), _f(c.p_wilcoxon), f"{_f(c.d_z)} [{_f(c.ci_d_z[0])}, {_f(c.ci_d_z[1])}]",
-                 needed, _f(c.power_simulated, 2))
-        rows.append("<tr>" + "".join(f"<td class=num>{_e(x)}</td>" if i >= 2 else f"<td>{_e(x)}</td>"
+                 needed, _f(c.power_simulated, 2), c.note)
+        rows.append("<tr>" + "".join(f"<td class=num>{_e(x)}</td>" if 2 <= i < len(cells) - 1 else f"<td>{_e(x)}</td>"
                                      for i, x in enumerate(cells)) + "</tr>")
     return "<table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>" + "".join(rows) + "</table>"
 

@@ -53,3 +53,9 @@ def test_a_participant_missing_a_condition_is_not_paired() -> None:
             _row("B", 1, True, 2.5), _row("C", 1, False, 1.0)]
     (h,) = comparisons(rows)
     assert h.participants == ("A", "B")
+
+
+def test_identical_conditions_say_why_there_is_no_test() -> None:
+    c = compare("day 2 − day 1", "wrist_rms_deg", "day 1", "day 2", ["A", "B", "C"], [1.0, 2.0, 3.0], [1.0, 2.0, 3.0])
+    assert c.mean_diff == 0.0 and math.isnan(c.t) and c.n_needed is None
+    assert "identical values" in c.note
