@@ -86,3 +86,21 @@ def test_each_participant_runs_a_copy_of_the_protocol_with_its_gains(tmp_path: P
 def test_two_protocols_of_one_name_are_refused(tmp_path: Path, capsys) -> None:
     rc, err = _cli(["cohort", DAY1, DAY1, "--participants", "2", "--out", str(tmp_path / "c")], capsys)
     assert rc == 2 and "share a name" in err
+
+
+def test_cohort_analyze_of_a_folder_without_a_manifest_is_bad_input(tmp_path: Path, capsys) -> None:
+    rc, err = _cli(["cohort-analyze", str(tmp_path)], capsys)
+    assert rc == 2 and "no manifest.json" in err and len(err.strip().splitlines()) == 1
+    (tmp_path / "manifest.json").write_text("{not json")
+    rc, err = _cli(["cohort-analyze", str(tmp_path)], capsys)
+    assert rc == 2 and "not a readable cohort manifest" in err
+
+
+def test_a_rerun_into_a_folder_of_another_cohort_is_refused(tmp_path: Path, capsys) -> None:
+    from app.cohort.manifest import write_manifest
+
+    write_manifest(tmp_path, {"format": "teleop-cohort", "version": 1, "cohort_seed": 99, "vary": [],
+                              "protocols": [], "backend": "sim", "participants": []})
+    rc, err = _cli(["cohort", DAY1, "--participants", "2", "--out", str(tmp_path)], capsys)
+    assert rc == 2 and "holds another cohort" in err and "cohort_seed" in err
+    assert not (tmp_path / "sessions").exists()
