@@ -1,6 +1,12 @@
 """One participant's sessions, run on a Dask worker: every protocol (day) in order, in one task, so
-days follow each other in one process (a learning state carried from one day to the next plugs in at
-`run_participant`, between two `run_one_session` calls; docs/cohort.md).
+days follow each other in one process.
+
+Learning across days: every session of a participant names the same learning-state file,
+`sessions/<id>/learned_state.json`, the way `teleop run --participant-state FILE` does (same seed,
+same file: read when a session starts, no file = naive). The cohort writes it only when a session
+completes, so a resumed or rerun session starts from what the participant knew at the end of its
+last completed session. With a simulated participant that has no learning state, the file is never
+written and every day starts alike.
 
 Resume rule (per session, from the session file's own status through `app.recording.reader`, never
 from a file merely existing): a file whose every planned trial is `completed` is skipped; a file with
@@ -72,10 +78,30 @@ def find_session(session_dir: str, participant: str, protocol_yaml: str,
     return best
 
 
+STATE_FILE = "learned_state.json"
+
+
+def state_path(s: SessionJob) -> str:
+    """The participant's learning-state file: beside its day folders, shared by all its days."""
+    return str(Path(s.session_dir).parent / STATE_FILE)
+
+
 def _args(job: ParticipantJob, s: SessionJob, resume: str) -> argparse.Namespace:
     return argparse.Namespace(resume=resume or None, protocol=s.protocol_path, rig=None, backend=job.backend,
                               participant=job.participant_id, out=s.session_dir, toe_offset_deg=None,
-                              height_m=None, wrist_side=None, seed=job.seed, speed="max", only=None)
+                              height_m=None, wrist_side=None, seed=job.seed, speed="max", only=None,
+                              participant_state=state_path(s))
+
+
+def _save_learning(backend: object, args: argparse.Namespace, seed: int, protocol_name: str) -> str:
+    """Write what the participant learned (the runner's own `save_learned_state`); '' when done or
+    when the runner has no learning state to save, else why not."""
+    try:
+        from app.runtime.participant_model import save_learned_state
+    except ImportError:  # a simulated participant without a learning state: nothing carries over
+        return ""
+    return save_learned_state(backend, args.participant_state, seed, list(getattr(args, "taught_by", [])),
+                              protocol_name)
 
 
 def run_one_session(job: ParticipantJob, s: SessionJob) -> dict[str, Any]:
@@ -97,13 +123,18 @@ def run_one_session(job: ParticipantJob, s: SessionJob) -> dict[str, Any]:
     if status == "busy":
         raise RuntimeError(f"{path} is being recorded by another live process; stop that run first")
     t0 = time.monotonic()
-    plan, indices, recorder, fit, seed, participant, backend = prepare(_args(job, s, path if status else ""))
+    args = _args(job, s, path if status else "")
+    plan, indices, recorder, fit, seed, participant, backend = prepare(args)
     try:
         result = run_session(plan, indices, backend, fit, RecorderSink(recorder), VirtualClock(), StopRequest(),
                              participant, job.backend, seed)
     finally:
         recorder.close()
     info = read_session(recorder.path)
+    if info.session_status == COMPLETED:
+        not_saved = _save_learning(backend, args, seed, plan.name)
+        if not_saved:
+            raise RuntimeError(not_saved)
     action = f"resumed from trial {start + 1}" if status else "run"
     out = {**record, "path": str(recorder.path), "status": info.session_status, "action": action,
            "wall_s": round(time.monotonic() - t0, 3)}
