@@ -149,3 +149,28 @@ def test_the_report_and_figures_are_written(cohort) -> None:
     assert "P003" in html
     for metric in ("wrist_rms_deg", "ankle_rms_deg"):
         assert (a / f"cohort_{metric}.png").stat().st_size > 10_000
+
+
+def test_every_day_of_a_participant_names_one_learning_state_file(cohort) -> None:
+    from app.cohort.job import STATE_FILE, _args
+    from app.cohort.run import CohortRequest, build_jobs
+
+    jobs, _, _ = build_jobs(CohortRequest(tuple(DAYS), 2, 16, (), str(cohort.out)))
+    for job in jobs:
+        paths = {_args(job, s, "").participant_state for s in job.sessions}
+        assert paths == {str(cohort.out / "sessions" / job.participant_id / STATE_FILE)}
+
+
+def test_day_2_starts_from_what_day_1_taught_when_the_participant_learns(cohort) -> None:
+    """Runs once the simulated participant has a learning state (`teleop run --participant-state`)."""
+    pytest.importorskip("app.runtime.participant_model")
+    p2 = next(p for p in cohort.second["participants"] if p["id"] == "P002")  # untouched by the rerun
+    models = []
+    for s in p2["sessions"]:
+        with h5py.File(s["path"], "r") as f:
+            models.append(json.loads(f.attrs["participant_model_json"]))
+    state = cohort.out / "sessions" / "P002" / "learned_state.json"
+    assert [m["state_file"] for m in models] == [str(state)] * 2
+    assert models[0]["learned_at_start"] == "naive"
+    assert isinstance(models[1]["learned_at_start"], dict)
+    assert json.loads(state.read_text())["sessions"] == ["cohort_day1", "cohort_day2"]
