@@ -71,13 +71,30 @@ def cohort_main(argv: list[str]) -> int:
         print(f"teleop cohort: {p['id']} (seed {p['seed']}) failed: {err.get('traceback', '')}", file=sys.stderr)
     rc = EXIT_OK
     if not args.no_analyze:
-        rc = analyze_main([args.out])
+        rc = _analyze_after_run(args.out)
     if failed:
         print(f"teleop cohort: {len(failed)} of {len(manifest['participants'])} participant(s) failed "
               f"(seeds {', '.join(str(p['seed']) for p in failed)}); see {args.out}/manifest.json, fix, "
               "and rerun the same command to run them again", file=sys.stderr)
         return EXIT_FAILED
     return rc
+
+
+def _analyze_after_run(folder: str) -> int:
+    """The analysis at the end of `teleop cohort`: a cohort with nothing to analyse (no walking trial,
+    say) is a note, not an error — the sessions ran; an output that cannot be written is exit 1."""
+    from app.cohort.analyze import CohortAnalysisError, analyze_cohort
+
+    try:
+        print(analyze_cohort(folder, progress=lambda m: print(f"teleop cohort-analyze: {m}", file=sys.stderr,
+                                                              flush=True)))
+    except CohortAnalysisError as err:
+        print(f"teleop cohort: no group analysis: {err}", file=sys.stderr)
+    except OSError as err:
+        print(f"teleop cohort: the analysis could not be written ({err}); rerun teleop cohort-analyze {folder}",
+              file=sys.stderr)
+        return 1
+    return EXIT_OK
 
 
 def analyze_main(argv: list[str]) -> int:

@@ -90,9 +90,11 @@ def build_jobs(req: CohortRequest) -> tuple[list[ParticipantJob], dict[str, Any]
     return jobs, head, people
 
 
-def _bar(done: int, total: int, width: int = 24) -> str:
+def _bar(done: int, total: int, elapsed_s: float, width: int = 24) -> str:
+    """`[####----] 3/8` and, while some are left, the time they should take at the pace so far."""
     filled = round(width * done / total) if total else width
-    return "[" + "#" * filled + "-" * (width - filled) + f"] {done}/{total}"
+    eta = f" (~{elapsed_s / done * (total - done):.0f} s left)" if 0 < done < total else ""
+    return "[" + "#" * filled + "-" * (width - filled) + f"] {done}/{total}{eta}"
 
 
 def _line(result: dict[str, Any]) -> str:
@@ -154,7 +156,7 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
             by_id[job.participant_id].update(result)
             done += 1
             write_manifest(out, manifest)
-            print(f"{_bar(done, len(jobs))} {_line(result)}", file=log, flush=True)
+            print(f"{_bar(done, len(jobs), time.monotonic() - t_submit)} {_line(result)}", file=log, flush=True)
         manifest["run_s"] = round(time.monotonic() - t_submit, 3)
     manifest["finished"] = now_iso()
     manifest["wall_s"] = round(time.monotonic() - t0, 3)

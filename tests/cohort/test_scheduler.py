@@ -22,8 +22,9 @@ def test_a_cohort_runs_on_an_existing_cluster(tmp_path: Path) -> None:
         err = io.StringIO()
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
             rc = main(["cohort", TINY, "--participants", "2", "--scheduler", cluster.scheduler_address,
-                       "--out", str(tmp_path), "--no-analyze"])
-    assert rc == 0, err.getvalue()
+                       "--out", str(tmp_path)])
+    assert rc == 0, err.getvalue()  # the sessions ran; a seated-only protocol has nothing for the group analysis
+    assert "no group analysis" in err.getvalue() and "no participant has an analysable walking trial" in err.getvalue()
     assert f"Dask scheduler {cluster.scheduler_address}: 1 worker(s)" in err.getvalue()
     m = json.loads((tmp_path / "manifest.json").read_text())
     assert [p["status"] for p in m["participants"]] == ["completed", "completed"]
