@@ -29,7 +29,7 @@ def analyze_cohort(folder: str, out_dir: str | None = None, thresholds: Threshol
         raise CohortAnalysisError(str(err)) from None
     if manifest is None:
         raise CohortAnalysisError(f"{folder}: no manifest.json; give the --out folder of a `teleop cohort` run")
-    rows, notes = cohort_rows(manifest, thresholds or Thresholds(), progress)
+    rows, notes = cohort_rows(manifest, thresholds or Thresholds(), progress, folder)
     if not rows:
         raise CohortAnalysisError(f"{folder}: no participant has an analysable walking trial"
                                   + (f" ({notes[0]})" if notes else ""))

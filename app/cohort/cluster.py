@@ -41,8 +41,12 @@ def cohort_client(workers: int = 0, scheduler: str = "", dashboard: str | None =
     # without a dashboard the scheduler still serves its health/metrics routes over HTTP, by default on
     # port 8787: an ephemeral loopback port instead, so two cohorts never contend for it
     quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": f"{LOOPBACK}:0"}}
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK,
-                           dashboard_address=dashboard, silence_logs=logging.CRITICAL, **quiet)
+    try:
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK,
+                               dashboard_address=dashboard, silence_logs=logging.CRITICAL, **quiet)
+    except (OSError, TimeoutError, RuntimeError, ValueError) as err:
+        raise ClusterError(f"the local Dask cluster ({n} worker process(es) on {LOOPBACK}) did not start: {err}; "
+                           "try fewer --workers, or a free --dashboard address") from None
     try:
         client = Client(cluster)
         try:

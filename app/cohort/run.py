@@ -5,6 +5,7 @@ manifest updated as each one finishes, failures reported with their seeds."""
 from __future__ import annotations
 
 import hashlib
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -66,7 +67,7 @@ def build_jobs(req: CohortRequest) -> tuple[list[ParticipantJob], dict[str, Any]
     names = [p.name for p in plans]
     if len(set(names)) != len(names):
         raise CohortInputError(f"protocols: two protocols share a name ({', '.join(names)}); each day needs its own")
-    out = Path(req.out_dir)
+    out = Path(req.out_dir).resolve()  # workers on other machines see the same absolute path
     jobs: list[ParticipantJob] = []
     for person in people:
         sessions = []
@@ -153,6 +154,9 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
                 result = fut.result()
             except Exception as exc:  # noqa: BLE001 - a lost task is a failure with its seed
                 result = _lost(job, exc)
+            for rec in result.get("sessions", []):
+                if rec.get("path"):  # relative too: the folder may be moved before it is analysed
+                    rec["file"] = os.path.relpath(rec["path"], out.resolve())
             by_id[job.participant_id].update(result)
             done += 1
             write_manifest(out, manifest)

@@ -46,10 +46,19 @@ class Row:
 FIELDS: tuple[str, ...] = tuple(Row.__dataclass_fields__)
 
 
-def participant_rows(person: dict[str, Any], thresholds: Thresholds) -> list[Row]:
+def session_file(folder: str | Path, session: dict[str, Any]) -> str:
+    """The session's file: by its path relative to the cohort folder (the folder may have been moved
+    or copied), else the absolute path the run recorded."""
+    rel = session.get("file")
+    if rel and (Path(folder) / rel).exists():
+        return str(Path(folder) / rel)
+    return str(session["path"])
+
+
+def participant_rows(person: dict[str, Any], thresholds: Thresholds, folder: str | Path = ".") -> list[Row]:
     """Rows of one completed participant of the manifest (its `sessions` in day order)."""
     sessions = sorted((s for s in person.get("sessions", []) if s.get("path")), key=lambda s: int(s["day"]))
-    analyses = analyse_sessions([s["path"] for s in sessions], thresholds)
+    analyses = analyse_sessions([session_file(folder, s) for s in sessions], thresholds)
     gains = ";".join(f"{k}={v:.6g}" for k, v in sorted((person.get("gains") or {}).items()))
     rows: list[Row] = []
     for s, a in zip(sessions, analyses):
@@ -70,8 +79,8 @@ def participant_rows(person: dict[str, Any], thresholds: Thresholds) -> list[Row
     return rows
 
 
-def cohort_rows(manifest: dict[str, Any], thresholds: Thresholds,
-                progress: Callable[[str], None]) -> tuple[list[Row], list[str]]:
+def cohort_rows(manifest: dict[str, Any], thresholds: Thresholds, progress: Callable[[str], None],
+                folder: str | Path = ".") -> tuple[list[Row], list[str]]:
     """Rows of every completed participant, and one note per participant left out (and why)."""
     rows: list[Row] = []
     notes: list[str] = []
@@ -84,7 +93,7 @@ def cohort_rows(manifest: dict[str, Any], thresholds: Thresholds,
             continue
         progress(f"analysing participant {k}/{len(people)}: {person['id']}")
         try:
-            rows.extend(participant_rows(person, thresholds))
+            rows.extend(participant_rows(person, thresholds, folder))
         except (AnalysisInputError, OSError) as exc:
             notes.append(f"{person['id']} (seed {person['seed']}) left out: {exc}")
     return rows, notes

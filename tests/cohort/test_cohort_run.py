@@ -174,3 +174,18 @@ def test_day_2_starts_from_what_day_1_taught_when_the_participant_learns(cohort)
     assert models[0]["learned_at_start"] == "naive"
     assert isinstance(models[1]["learned_at_start"], dict)
     assert json.loads(state.read_text())["sessions"] == ["cohort_day1", "cohort_day2"]
+
+
+def test_a_moved_cohort_folder_is_analysed_from_its_own_files(cohort, tmp_path: Path) -> None:
+    import shutil
+
+    moved = tmp_path / "moved"
+    shutil.copytree(cohort.out, moved, ignore=shutil.ignore_patterns("analysis"))
+    m = _manifest(moved)
+    for p in m["participants"]:
+        for s in p["sessions"]:
+            s["path"] = "/nonexistent/where/it/was/" + Path(s["path"]).name  # the old absolute paths are gone
+    (moved / "manifest.json").write_text(json.dumps(m))
+    with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
+        assert main(["cohort-analyze", str(moved)]) == 0
+    assert (moved / "analysis" / "cohort.csv").read_text() == (cohort.out / "analysis" / "cohort.csv").read_text()
