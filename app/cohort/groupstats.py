@@ -13,6 +13,7 @@ resampling the cohort at that size.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,7 +63,9 @@ def _mean(values: list[float]) -> float:
     return float(np.mean(values)) if values else math.nan
 
 
-def _pairs(rows: list[Row], key_a, key_b) -> tuple[list[str], list[float], list[float]]:  # noqa: ANN001
+def _pairs(rows: list[Row], key_a: Callable[[Row], bool],
+           key_b: Callable[[Row], bool]) -> tuple[list[str], list[float], list[float]]:
+    """Participants with rows in both conditions, and their mean value in each."""
     people = sorted({r.participant for r in rows})
     ids, a, b = [], [], []
     for p in people:

@@ -91,7 +91,9 @@ def write_report(path: Path, manifest: dict[str, Any], rows: list[Row], comps: l
             f"t-test and Wilcoxon signed-rank test (two-sided); Cohen's d_z = mean/SD of the differences. "
             f"Power: participants needed for a two-sided paired t-test at α = {ALPHA} and {POWER:.0%} power "
             "(noncentral t), checked by resampling the cohort's differences at that size (2000 cohorts) and "
-            "counting how often the test detects the effect.</p>",
+            "counting how often the test detects the effect. The haptics comparison follows the protocol's order: "
+            "when every participant runs haptics off before haptics on, what the participant learns in between "
+            "is part of the difference (counterbalance the order with two protocol variants to separate them).</p>",
             _stats_table(comps) if comps else "<p>No comparison: each needs at least 2 participants with both conditions.</p>",
             "<h2>Figures</h2>", *(_img(f) for f in figures),
             "<h2>Participants</h2>", _people_table(manifest)]
