@@ -5,7 +5,8 @@
 - Days: per participant and metric, the mean over day k+1's walking trials minus day k's.
 For each comparison: the paired t-test (`scipy.stats.ttest_rel`) and the Wilcoxon signed-rank test
 (`scipy.stats.wilcoxon`), the mean difference with its t-based 95 % CI, Cohen's d_z = mean(diff) /
-SD(diff) with a percentile bootstrap 95 % CI (participants resampled, 5000 times, seeded), and the
+SD(diff) with its exact 95 % CI (the noncentral t inverted) and a percentile bootstrap 95 % CI
+(participants resampled, 5000 times, seeded), and the
 power analysis (app/cohort/power.py): participants needed for α = 0.05 and 80 % power, checked by
 resampling the cohort at that size.
 """
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from app.cohort.power import n_needed, simulated_power
+from app.cohort.power import d_z_interval, n_needed, simulated_power
 from app.cohort.table import Row
 
 ALPHA = 0.05
@@ -51,6 +52,8 @@ class Comparison:
     """Participants for α = 0.05 and 80 % power at this d_z (None: not reachable)."""
     power_simulated: float
     """Fraction of resampled cohorts of `n_needed` participants whose t-test detects the effect."""
+    ci_d_z_exact: tuple[float, float] = (math.nan, math.nan)
+    """95 % CI of d_z from the noncentral t (exact for normal differences)."""
     note: str = ""
     """Why a statistic is missing (e.g. every participant's difference is the same)."""
 
@@ -99,7 +102,7 @@ def compare(name: str, metric: str, label_a: str, label_b: str, ids: list[str], 
     mean = float(diff.mean()) if n else math.nan
     sd = float(diff.std(ddof=1)) if n > 1 else math.nan
     t = p_t = p_w = d_z = math.nan
-    ci, ci_dz, needed, sim = nan2, nan2, None, math.nan
+    ci, ci_dz, ci_exact, needed, sim = nan2, nan2, nan2, None, math.nan
     if n > 1 and sd > 0:
         res = stats.ttest_rel(xb, xa)
         t, p_t = float(res.statistic), float(res.pvalue)
@@ -107,6 +110,7 @@ def compare(name: str, metric: str, label_a: str, label_b: str, ids: list[str], 
         ci = (mean - half, mean + half)
         d_z = mean / sd
         ci_dz = _bootstrap_dz(diff, seed)
+        ci_exact = d_z_interval(t, n)
         needed = n_needed(d_z, ALPHA, POWER)
         if needed is not None and needed <= 2000:
             sim = simulated_power(diff, needed, ALPHA, reps=2000, seed=seed)
@@ -120,7 +124,7 @@ def compare(name: str, metric: str, label_a: str, label_b: str, ids: list[str], 
     elif needed is not None and needed > 2000:
         note = "the participants needed exceed 2000: the resampling check was not run"
     return Comparison(name, metric, label_a, label_b, tuple(ids), tuple(a), tuple(b), mean, sd, ci, t, p_t, p_w,
-                      d_z, ci_dz, needed, sim, note)
+                      d_z, ci_dz, needed, sim, ci_exact, note)
 
 
 def _walking(rows: list[Row]) -> list[Row]:

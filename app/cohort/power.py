@@ -61,3 +61,31 @@ def simulated_power(diffs: np.ndarray, n: int, alpha: float = 0.05, reps: int = 
     p = 2.0 * stats.t.sf(np.abs(t), n - 1)
     p = np.where(sd > 0, p, np.where(mean != 0, 0.0, 1.0))  # a resample of equal values: no variance
     return float(np.mean(p < alpha))
+
+
+def d_z_interval(t_obs: float, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Exact CI of d_z from the observed paired t: the noncentralities λ for which t_obs sits at the
+    upper and lower (1 − level)/2 tails of a noncentral t (df = n − 1), divided by √n (Steiger &
+    Fouladi 1997: inverting the noncentral t). Exact for normal differences, also for small n."""
+    from scipy.optimize import brentq
+
+    if n < 2 or not math.isfinite(t_obs):
+        return math.nan, math.nan
+    df, tail = n - 1, (1.0 - level) / 2.0
+
+    def cdf(nc: float) -> float:
+        v = float(stats.nct.cdf(t_obs, df, nc))
+        if math.isfinite(v):
+            return v
+        return 1.0 if nc < t_obs else 0.0  # scipy's nct fails far in a tail: the limit there
+
+    def at(p: float) -> float:
+        f = lambda nc: cdf(nc) - p  # noqa: E731 - decreasing in nc
+        lo, hi = t_obs - 10.0, t_obs + 10.0
+        while f(lo) < 0:
+            lo -= 10.0 + abs(lo)
+        while f(hi) > 0:
+            hi += 10.0 + abs(hi)
+        return brentq(f, lo, hi, xtol=1e-10)
+
+    return at(1.0 - tail) / math.sqrt(n), at(tail) / math.sqrt(n)

@@ -41,19 +41,20 @@ def comparison_record(c: Comparison) -> dict[str, Any]:
             "participants": list(c.participants), "values_a": list(c.a), "values_b": list(c.b),
             "mean_diff": num(c.mean_diff), "sd_diff": num(c.sd_diff), "ci95_diff": [num(v) for v in c.ci_diff],
             "t": num(c.t), "p_ttest_rel": num(c.p_t), "p_wilcoxon": num(c.p_wilcoxon), "d_z": num(c.d_z),
-            "ci95_d_z_bootstrap": [num(v) for v in c.ci_d_z], "n_needed_alpha05_power80": c.n_needed,
+            "ci95_d_z_exact": [num(v) for v in c.ci_d_z_exact], "ci95_d_z_bootstrap": [num(v) for v in c.ci_d_z], "n_needed_alpha05_power80": c.n_needed,
             "power_simulated_at_n_needed": num(c.power_simulated), "note": c.note}
 
 
 def _stats_table(comps: list[Comparison]) -> str:
     head = ("comparison", "metric", "n", "mean a", "mean b", "mean diff [95 % CI]", "t", "p (paired t)",
-            "p (Wilcoxon)", "d_z [95 % CI, bootstrap]", f"n for {POWER:.0%} power", "simulated power at that n", "note")
+            "p (Wilcoxon)", "d_z [95 % CI, noncentral t]", "[95 % CI, bootstrap]", f"n for {POWER:.0%} power", "simulated power at that n", "note")
     rows = []
     for c in comps:
         ma, mb = sum(c.a) / c.n, sum(c.b) / c.n
         needed = "not reachable" if c.n_needed is None else str(c.n_needed)
         cells = (c.name, c.metric, c.n, _f(ma), _f(mb), f"{_f(c.mean_diff)} [{_f(c.ci_diff[0])}, {_f(c.ci_diff[1])}]",
-                 _f(c.t), _f(c.p_t), _f(c.p_wilcoxon), f"{_f(c.d_z)} [{_f(c.ci_d_z[0])}, {_f(c.ci_d_z[1])}]",
+                 _f(c.t), _f(c.p_t), _f(c.p_wilcoxon), f"{_f(c.d_z)} [{_f(c.ci_d_z_exact[0])}, {_f(c.ci_d_z_exact[1])}]",
+                 f"[{_f(c.ci_d_z[0])}, {_f(c.ci_d_z[1])}]",
                  needed, _f(c.power_simulated, 2), c.note)
         rows.append("<tr>" + "".join(f"<td class=num>{_e(x)}</td>" if 2 <= i < len(cells) - 1 else f"<td>{_e(x)}</td>"
                                      for i, x in enumerate(cells)) + "</tr>")
@@ -88,7 +89,8 @@ def write_report(path: Path, manifest: dict[str, Any], rows: list[Row], comps: l
             "<h2>Group statistics</h2>",
             "<p class=note>Per participant, the mean over its trials of the per-cycle RMS error (the paper's "
             "Sec. V-C analysis, the same code as <code>teleop analyze</code>); b − a per participant; paired "
-            f"t-test and Wilcoxon signed-rank test (two-sided); Cohen's d_z = mean/SD of the differences. "
+            f"t-test and Wilcoxon signed-rank test (two-sided); Cohen's d_z = mean/SD of the differences, its CI "
+            "from the noncentral t (exact for normal differences) and by bootstrap (rough with few participants). "
             f"Power: participants needed for a two-sided paired t-test at α = {ALPHA} and {POWER:.0%} power "
             "(noncentral t), checked by resampling the cohort's differences at that size (2000 cohorts) and "
             "counting how often the test detects the effect. The haptics comparison follows the protocol's order: "

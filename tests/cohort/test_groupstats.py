@@ -31,6 +31,7 @@ def test_paired_statistics_by_hand() -> None:
     half = stats.t.ppf(0.975, 4) * sd / math.sqrt(5)
     assert c.ci_diff == pytest.approx((mean - half, mean + half))
     assert c.ci_d_z[0] < c.d_z < c.ci_d_z[1]
+    assert c.ci_d_z_exact[0] < c.d_z < c.ci_d_z_exact[1]
     assert c.p_wilcoxon == pytest.approx(0.0625)  # all 5 differences positive: exact 2/2^5
 
 

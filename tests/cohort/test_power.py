@@ -36,3 +36,21 @@ def test_resampling_a_cohort_at_its_n_needed_gives_about_80_percent() -> None:
     assert n is not None and 10 <= n <= 60
     assert 0.72 <= simulated_power(diffs, n, reps=4000, seed=2) <= 0.88
     assert simulated_power(diffs, max(2, n // 3), reps=4000, seed=2) < 0.6  # a third of n is underpowered
+
+
+def test_the_exact_d_z_interval_covers_the_true_effect_95_percent_of_the_time() -> None:
+    import math
+
+    from app.cohort.power import d_z_interval
+
+    rng = np.random.default_rng(5)
+    n, reps, hits = 10, 600, 0
+    for _ in range(reps):
+        x = rng.normal(0.5, 1.0, n)
+        t = x.mean() / (x.std(ddof=1) / math.sqrt(n))
+        lo, hi = d_z_interval(float(t), n)
+        assert lo < t / math.sqrt(n) < hi
+        hits += lo <= 0.5 <= hi
+    assert 0.92 <= hits / reps <= 0.98
+    lo, hi = d_z_interval(40.0, 4)  # a huge effect of 4 participants, where scipy's nct is fragile
+    assert 0 < lo < 20.0 < hi
