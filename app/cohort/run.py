@@ -48,6 +48,19 @@ def _load(path: str) -> Plan:
         raise CohortInputError("\n".join(err.messages)) from None
 
 
+def _check_backend(req: CohortRequest) -> None:
+    """The runner's own check of the backend name (`app.runtime.setup.resolve`); a hardware rig is
+    refused: a cohort runs simulated participants."""
+    from app.runtime.setup import BadInput, SessionSetup, resolve
+
+    if req.backend == "udp":
+        raise CohortInputError("--backend udp: a cohort runs simulated participants, not the hardware rig; use sim")
+    try:
+        resolve(SessionSetup(participant="P001", protocol_path=req.protocols[0], backend=req.backend))
+    except BadInput as err:
+        raise CohortInputError(f"--backend: {err}") from None
+
+
 def _session_dir(out: Path, pid: str, day: int, plan: Plan) -> str:
     return str(out / "sessions" / pid / f"day{day}_{plan.name}")
 
@@ -58,6 +71,7 @@ def build_jobs(req: CohortRequest) -> tuple[list[ParticipantJob], dict[str, Any]
     from app.cohort.overrides import OverrideError
     from app.cohort.plan import PlanError
 
+    _check_backend(req)
     try:
         check_bounds(req.varies)
         people = draw_participants(req.participants, req.cohort_seed, req.varies)

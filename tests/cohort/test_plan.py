@@ -104,3 +104,10 @@ def test_a_rerun_into_a_folder_of_another_cohort_is_refused(tmp_path: Path, caps
     rc, err = _cli(["cohort", DAY1, "--participants", "2", "--out", str(tmp_path)], capsys)
     assert rc == 2 and "holds another cohort" in err and "cohort_seed" in err
     assert not (tmp_path / "sessions").exists()
+
+
+def test_a_backend_other_than_a_simulated_one_is_refused(tmp_path: Path, capsys) -> None:
+    for name, why in (("udp", "not the hardware rig"), ("nosuch", "use one of")):
+        rc, err = _cli(["cohort", DAY1, "--participants", "2", "--backend", name, "--out", str(tmp_path / name)], capsys)
+        assert rc == 2 and why in err, err
+        assert not (tmp_path / name / "manifest.json").exists()
