@@ -18,7 +18,9 @@ EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_SIGINT = 0, 2, 3, 130
 def cohort_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="teleop cohort", description="run protocols for a virtual cohort of "
                                 "simulated participants on Dask, then analyse it as a group")
-    p.add_argument("protocols", nargs="+", metavar="PROTOCOL", help="one protocol per day, in day order")
+    p.add_argument("protocols", nargs="+", metavar="PROTOCOL",
+                   help="one protocol per day, in day order; A.yaml,B.yaml: variants of that day that "
+                   "participants alternate (P001 A, P002 B, ...), e.g. the two orders of a counterbalanced design")
     p.add_argument("--participants", type=int, required=True, metavar="N")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="cohort seed: the participants and their gains")
     p.add_argument("--vary", action="append", default=[], metavar="GAIN=LO:HI",
@@ -45,8 +47,10 @@ def cohort_main(argv: list[str]) -> int:
     from app.cohort.run import CohortInputError, CohortRequest, run_cohort
 
     args = cohort_parser().parse_args(argv)
-    problem = next((p for p in [*(input_file_problem("", f, "a protocol file (protocols/*.yaml)") for f in args.protocols),
-                                out_dir_problem("--out", args.out)] if p), None)
+    files = [f.strip() for arg in args.protocols for f in arg.split(",") if f.strip()]
+    checks = [*(input_file_problem("", f, "a protocol file (protocols/*.yaml)") for f in files),
+              out_dir_problem("--out", args.out)]
+    problem = next((p for p in checks if p), None)
     if problem is None and args.workers < 0:
         problem = f"--workers {args.workers}: give a positive number of worker processes"
     if problem:

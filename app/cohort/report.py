@@ -81,7 +81,10 @@ def _img(fig: SavedFigure) -> str:
 
 def write_report(path: Path, manifest: dict[str, Any], rows: list[Row], comps: list[Comparison],
                  figures: list[SavedFigure], notes: list[str]) -> Path:
-    protos = ", ".join(f"day {p['day']}: {p['name']}" for p in manifest.get("protocols", []))
+    days: dict[int, list[str]] = {}
+    for p in manifest.get("protocols", []):
+        days.setdefault(int(p["day"]), []).append(str(p["name"]))
+    protos = ", ".join(f"day {d}: {' | '.join(names)}" for d, names in sorted(days.items()))
     analysed = len({r.participant for r in rows})
     body = [f"<h1>Virtual cohort: {analysed} participant(s) analysed</h1>",
             f"<p>Protocols: {_e(protos)}. Cohort seed {_e(manifest.get('cohort_seed'))}; varied gains: "

@@ -56,7 +56,8 @@ def _check_backend(req: CohortRequest) -> None:
     if req.backend == "udp":
         raise CohortInputError("--backend udp: a cohort runs simulated participants, not the hardware rig; use sim")
     try:
-        resolve(SessionSetup(participant="P001", protocol_path=req.protocols[0], backend=req.backend))
+        resolve(SessionSetup(participant="P001", protocol_path=req.protocols[0].split(",")[0].strip(),
+                             backend=req.backend))
     except BadInput as err:
         raise CohortInputError(f"--backend: {err}") from None
 
@@ -71,21 +72,21 @@ def build_jobs(req: CohortRequest) -> tuple[list[ParticipantJob], dict[str, Any]
     from app.cohort.overrides import OverrideError
     from app.cohort.plan import PlanError
 
-    _check_backend(req)
     try:
         check_bounds(req.varies)
         people = draw_participants(req.participants, req.cohort_seed, req.varies)
     except PlanError as err:
         raise CohortInputError(str(err)) from None
-    plans = [_load(p) for p in req.protocols]
-    names = [p.name for p in plans]
-    if len(set(names)) != len(names):
-        raise CohortInputError(f"protocols: two protocols share a name ({', '.join(names)}); each day needs its own")
+    days = [[v.strip() for v in arg.split(",") if v.strip()] for arg in req.protocols]
+    plans = {src: _load(src) for variants in days for src in variants}
+    _check_backend(req)
     out = Path(req.out_dir).resolve()  # workers on other machines see the same absolute path
     jobs: list[ParticipantJob] = []
     for person in people:
         sessions = []
-        for day, (src, plan) in enumerate(zip(req.protocols, plans), 1):
+        for day, variants in enumerate(days, 1):
+            src = variants[person.index % len(variants)]  # variants alternate: counterbalanced orders
+            plan = plans[src]
             path = str(Path(src).resolve())
             if person.gains:
                 dest = out / "protocols" / person.participant_id / f"day{day}_{Path(src).name}"
@@ -99,9 +100,9 @@ def build_jobs(req: CohortRequest) -> tuple[list[ParticipantJob], dict[str, Any]
         jobs.append(ParticipantJob(person.participant_id, person.seed, tuple(sessions), req.backend))
     head = {"format": FORMAT, "version": VERSION, "software_version": __version__, "cohort_seed": req.cohort_seed,
             "vary": [v.as_text() for v in req.varies], "backend": req.backend,
-            "protocols": [{"day": d, "name": p.name, "path": str(Path(s).resolve()),
-                           "sha256": hashlib.sha256(p.yaml_text.encode()).hexdigest()}
-                          for d, (s, p) in enumerate(zip(req.protocols, plans), 1)]}
+            "protocols": [{"day": d, "variant": k + 1, "name": plans[s].name, "path": str(Path(s).resolve()),
+                           "sha256": hashlib.sha256(plans[s].yaml_text.encode()).hexdigest()}
+                          for d, variants in enumerate(days, 1) for k, s in enumerate(variants)]}
     return jobs, head, people
 
 

@@ -83,9 +83,21 @@ def test_each_participant_runs_a_copy_of_the_protocol_with_its_gains(tmp_path: P
     assert head["vary"] == ["k_t=0.004:0.008"]
 
 
-def test_two_protocols_of_one_name_are_refused(tmp_path: Path, capsys) -> None:
-    rc, err = _cli(["cohort", DAY1, DAY1, "--participants", "2", "--out", str(tmp_path / "c")], capsys)
-    assert rc == 2 and "share a name" in err
+def test_variants_of_a_day_alternate_and_a_protocol_may_repeat_on_another_day(tmp_path: Path) -> None:
+    from app.cohort.run import CohortRequest, build_jobs
+
+    reversed_ = str(FIXTURES / "cohort_day1_reversed.yaml")
+    jobs, head, _ = build_jobs(CohortRequest((f"{DAY1},{reversed_}", DAY1), 3, 0, (), str(tmp_path)))
+    assert [[s.protocol_name for s in j.sessions] for j in jobs] == [
+        ["cohort_day1", "cohort_day1"], ["cohort_day1_reversed", "cohort_day1"], ["cohort_day1", "cohort_day1"]]
+    assert all(len({s.session_dir for s in j.sessions}) == 2 for j in jobs)  # one folder per day
+    assert [(p["day"], p["variant"], p["name"]) for p in head["protocols"]] == [
+        (1, 1, "cohort_day1"), (1, 2, "cohort_day1_reversed"), (2, 1, "cohort_day1")]
+
+
+def test_a_missing_variant_is_bad_input(tmp_path: Path, capsys) -> None:
+    rc, err = _cli(["cohort", f"{DAY1},missing.yaml", "--participants", "2", "--out", str(tmp_path / "c")], capsys)
+    assert rc == 2 and "missing.yaml" in err
 
 
 def test_cohort_analyze_of_a_folder_without_a_manifest_is_bad_input(tmp_path: Path, capsys) -> None:
