@@ -5,8 +5,8 @@ to 127.0.0.1, no dashboard unless asked), or an existing cluster given by its sc
 from __future__ import annotations
 
 import logging
-from contextlib import contextmanager
 from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 LOOPBACK = "127.0.0.1"

@@ -142,7 +142,7 @@ def comparisons(rows: list[Row], seed: int = 0) -> list[Comparison]:
             if len(ids) >= 2:
                 out.append(compare(f"haptics on − off ({mode})", metric, "haptics off", "haptics on", ids, a, b, seed))
     days = sorted({r.day for r in walk})
-    for d1, d2 in zip(days, days[1:]):
+    for d1, d2 in zip(days, days[1:], strict=False):
         for metric in sorted({r.metric for r in walk if r.day == d1} & {r.metric for r in walk if r.day == d2}):
             sel = [r for r in walk if r.metric == metric]
             ids, a, b = _pairs(sel, lambda r, d=d1: r.day == d, lambda r, d=d2: r.day == d)

@@ -162,8 +162,7 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
         t_submit = time.monotonic()
         manifest["cluster_start_s"] = round(t_submit - t0, 3)
         futures = {client.submit(run_participant, job, pure=False): job for job in jobs}
-        done = 0
-        for fut in as_completed(list(futures)):
+        for done, fut in enumerate(as_completed(list(futures)), 1):
             job = futures[fut]
             try:
                 result = fut.result()
@@ -173,7 +172,6 @@ def run_cohort(req: CohortRequest, log: TextIO | None = None, dashboard: str | N
                 if rec.get("path"):  # relative too: the folder may be moved before it is analysed
                     rec["file"] = os.path.relpath(rec["path"], out.resolve())
             by_id[job.participant_id].update(result)
-            done += 1
             write_manifest(out, manifest)
             print(f"{_bar(done, len(jobs), time.monotonic() - t_submit)} {_line(result)}", file=log, flush=True)
         manifest["run_s"] = round(time.monotonic() - t_submit, 3)

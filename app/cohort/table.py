@@ -61,7 +61,7 @@ def participant_rows(person: dict[str, Any], thresholds: Thresholds, folder: str
     analyses = analyse_sessions([session_file(folder, s) for s in sessions], thresholds)
     gains = ";".join(f"{k}={v:.6g}" for k, v in sorted((person.get("gains") or {}).items()))
     rows: list[Row] = []
-    for s, a in zip(sessions, analyses):
+    for s, a in zip(sessions, analyses, strict=True):
         for o in a.outcomes:
             w = o.walking
             if o.state != ANALYSED or w is None:

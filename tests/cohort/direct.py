@@ -30,7 +30,7 @@ def _cycles(g: h5py.Group) -> tuple[np.ndarray, list[tuple[int, int]]]:
     outs = [float(e["t_s"]) for e in events if e["kind"] in (b"lifecycle:ramp_out", "lifecycle:ramp_out")]
     ramp_out = min([t[-1] - 0.5, *outs])
     safe = g["safe"][:] > 0
-    cyc = [(a, b) for a, b in zip(hs[:-1], hs[1:])
+    cyc = [(a, b) for a, b in zip(hs[:-1], hs[1:], strict=True)
            if t[a] >= t[-1] - WINDOW_S and t[b] <= t[-1] and t[b - 1] < ramp_out and not safe[a:b].any()]
     return t, cyc
 

@@ -115,7 +115,8 @@ def test_each_session_ran_its_participants_seed_and_drawn_gain(cohort) -> None:
 
 
 def test_the_table_matches_a_direct_computation_from_the_session_files(cohort) -> None:
-    rows = list(csv.DictReader(open(cohort.out / "analysis" / "cohort.csv")))
+    with open(cohort.out / "analysis" / "cohort.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
     assert {r["participant"] for r in rows} == {"P001", "P002", "P003", "P004"}
     people = {p["id"]: p for p in cohort.second["participants"]}
     diffs = []

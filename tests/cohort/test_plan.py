@@ -76,7 +76,7 @@ def test_each_participant_runs_a_copy_of_the_protocol_with_its_gains(tmp_path: P
     jobs, head, people = build_jobs(CohortRequest((str(src),), 3, 5, (Vary("k_t", 0.004, 0.008),), str(tmp_path / "c")))
     from app.protocol.loader import load_plan
 
-    for job, person in zip(jobs, people):
+    for job, person in zip(jobs, people, strict=True):
         plan = load_plan(job.sessions[0].protocol_path)
         assert {t.gains.k_t for t in plan.trials} == {person.gains["k_t"]}
         assert job.seed == person.seed
