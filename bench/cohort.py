@@ -1,12 +1,14 @@
 """Benchmark: participants per minute of `teleop cohort` with 1 and 2 local Dask workers.
 
-    python bench/cohort.py [--participants 6] [--protocol tests/fixtures/cohort_day1.yaml]
+    python bench/cohort.py [--participants 6] [--protocol tests/fixtures/cohort_day1.yaml] [--repeat 1]
 
 Each worker count runs the same cohort (same seed, so the same participants) into a fresh folder on a
 LocalCluster (127.0.0.1, processes, one thread each). Throughput is participants per minute of wall
 time from the first task submitted to the last result (the cluster's start-up is printed apart: it is
 paid once per command). The last line: `cohort_speedup_2_workers: <x>` (goal ≥ 1.7 on 2 free cores).
 Wall time on a shared machine includes the time other processes hold the cores: label the figures.
+`--repeat R` runs the 1-worker and 2-worker cohorts R times alternately (less exposed to a load that
+drifts) and takes the speed-up from the medians.
 `TELEOP_PURE_PYTHON=1` runs the sources in the workers; without it, the compiled hot path when built.
 """
 
@@ -15,6 +17,7 @@ from __future__ import annotations
 import argparse
 import io
 import os
+import statistics
 import sys
 import tempfile
 from pathlib import Path
@@ -46,17 +49,20 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--participants", type=int, default=6)
     ap.add_argument("--protocol", default=str(ROOT / "tests" / "fixtures" / "cohort_day1.yaml"))
+    ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args()
     print(f"cores: {os.cpu_count()}; load average {os.getloadavg()[0]:.2f} (1 min) at the start")
-    rates = {}
-    for w in (1, 2):
-        rate, start_s, hot, busy = measure(args.protocol, args.participants, w)
-        rates[w] = rate
-        print(f"{w} worker(s): {rate:.1f} participants/min ({args.participants} participants of "
-              f"{Path(args.protocol).name}; {busy:.2f} cores busy; cluster start {start_s:.1f} s; "
-              f"workers' hot path: {hot})", flush=True)
-    print(f"load average {os.getloadavg()[0]:.2f} (1 min) at the end")
-    print(f"cohort_speedup_2_workers: {rates[2] / rates[1]:.2f}")
+    rates: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(max(1, args.repeat)):
+        for w in (1, 2):
+            rate, start_s, hot, busy = measure(args.protocol, args.participants, w)
+            rates[w].append(rate)
+            print(f"{w} worker(s): {rate:.1f} participants/min ({args.participants} participants of "
+                  f"{Path(args.protocol).name}; {busy:.2f} cores busy; cluster start {start_s:.1f} s; "
+                  f"workers' hot path: {hot}; load average {os.getloadavg()[0]:.2f})", flush=True)
+    one, two = statistics.median(rates[1]), statistics.median(rates[2])
+    print(f"median: 1 worker {one:.1f}/min, 2 workers {two:.1f}/min")
+    print(f"cohort_speedup_2_workers: {two / one:.2f}")
     return 0
 
 
