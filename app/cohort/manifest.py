@@ -52,10 +52,17 @@ def write_manifest(out_dir: str | Path, data: dict[str, Any]) -> Path:
 
 
 def check_same_plan(old: dict[str, Any], new: dict[str, Any], out_dir: str | Path) -> None:
-    """A rerun into the same folder must be the same cohort: same protocols (text), seed, varied gains
-    and backend; more participants are allowed (the first ones are the same by construction)."""
+    """A rerun into the same folder must be the same cohort: same protocols (their text, wherever
+    they are), seed, varied gains and backend; more participants are allowed (the first ones are the
+    same by construction)."""
+    def same(key: str, d: dict[str, Any]) -> Any:  # noqa: ANN401
+        if key != "protocols":
+            return d.get(key)
+        # the protocols by their text, not their path: the same cohort may be resumed from another checkout
+        return [(p.get("day"), p.get("variant", 1), p.get("name"), p.get("sha256")) for p in d.get("protocols", [])]
+
     for key in ("cohort_seed", "vary", "protocols", "backend"):
-        if old.get(key) != new.get(key):
+        if same(key, old) != same(key, new):
             raise ManifestError(f"{manifest_path(out_dir)}: this folder holds another cohort ({key} differs: "
                                 f"{old.get(key)!r} there, {new.get(key)!r} now); rerun with the same "
                                 "arguments to resume it, or choose another --out")

@@ -123,3 +123,15 @@ def test_a_backend_other_than_a_simulated_one_is_refused(tmp_path: Path, capsys)
         rc, err = _cli(["cohort", DAY1, "--participants", "2", "--backend", name, "--out", str(tmp_path / name)], capsys)
         assert rc == 2 and why in err, err
         assert not (tmp_path / name / "manifest.json").exists()
+
+
+def test_the_same_cohort_is_recognised_by_its_protocols_text_not_their_path(tmp_path: Path) -> None:
+    from app.cohort.manifest import ManifestError, check_same_plan
+
+    def head(path: str, sha: str) -> dict:
+        return {"cohort_seed": 1, "vary": [], "backend": "sim",
+                "protocols": [{"day": 1, "variant": 1, "name": "d1", "path": path, "sha256": sha}]}
+
+    check_same_plan(head("/a/d1.yaml", "x"), head("/b/d1.yaml", "x"), tmp_path)  # moved checkout: same cohort
+    with pytest.raises(ManifestError, match="protocols differs"):
+        check_same_plan(head("/a/d1.yaml", "x"), head("/a/d1.yaml", "y"), tmp_path)  # the text changed
