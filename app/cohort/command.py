@@ -10,6 +10,7 @@ resume).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_SIGINT = 0, 2, 3, 130
@@ -75,7 +76,7 @@ def cohort_main(argv: list[str]) -> int:
         print(f"teleop cohort: {p['id']} (seed {p['seed']}) failed: {err.get('traceback', '')}", file=sys.stderr)
     rc = EXIT_OK
     if not args.no_analyze:
-        rc = _analyze_after_run(args.out)
+        rc = _analyze_after_run(args.out, args.workers, args.scheduler)
     if failed:
         print(f"teleop cohort: {len(failed)} of {len(manifest['participants'])} participant(s) failed "
               f"(seeds {', '.join(str(p['seed']) for p in failed)}); see {args.out}/manifest.json, fix, "
@@ -84,14 +85,15 @@ def cohort_main(argv: list[str]) -> int:
     return rc
 
 
-def _analyze_after_run(folder: str) -> int:
+def _analyze_after_run(folder: str, workers: int, scheduler: str) -> int:
     """The analysis at the end of `teleop cohort`: a cohort with nothing to analyse (no walking trial,
     say) is a note, not an error — the sessions ran; an output that cannot be written is exit 1."""
     from app.cohort.analyze import CohortAnalysisError, analyze_cohort
 
     try:
         print(analyze_cohort(folder, progress=lambda m: print(f"teleop cohort-analyze: {m}", file=sys.stderr,
-                                                              flush=True)))
+                                                              flush=True), workers=workers or (os.cpu_count() or 1),
+                             scheduler=scheduler))
     except CohortAnalysisError as err:
         print(f"teleop cohort: no group analysis: {err}", file=sys.stderr)
     except OSError as err:
@@ -108,10 +110,15 @@ def analyze_main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="teleop cohort-analyze", description="group statistics of a cohort folder")
     p.add_argument("folder", metavar="DIR")
     p.add_argument("--out", default=None, metavar="DIR", help="where to write (default: DIR/analysis)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=1, metavar="W",
+                       help="analyse the participants on a local Dask cluster of W processes (default 1: in this process)")
+    where.add_argument("--scheduler", default="", metavar="ADDRESS", help="... or on an existing Dask cluster")
     args = p.parse_args(argv)
     try:
         written = analyze_cohort(args.folder, args.out, progress=lambda m: print(f"teleop cohort-analyze: {m}",
-                                                                               file=sys.stderr, flush=True))
+                                                                               file=sys.stderr, flush=True),
+                                 workers=args.workers, scheduler=args.scheduler)
     except CohortAnalysisError as err:
         print(f"teleop cohort-analyze: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

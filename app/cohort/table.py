@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -79,24 +79,39 @@ def participant_rows(person: dict[str, Any], thresholds: Thresholds, folder: str
     return rows
 
 
+def rows_or_note(person: dict[str, Any], thresholds: Thresholds, folder: str) -> tuple[list[Row], str]:
+    """One participant's rows, or ([], why it is left out): the unit of work a Dask worker takes."""
+    if person.get("status") != "completed":
+        err = person.get("error") or {}
+        return [], (f"{person.get('id')} (seed {person.get('seed')}) left out: {person.get('status')}"
+                    + (f" — {err.get('type')}: {err.get('message')}" if err else ""))
+    try:
+        return participant_rows(person, thresholds, folder), ""
+    except (AnalysisInputError, OSError) as exc:
+        return [], f"{person['id']} (seed {person['seed']}) left out: {exc}"
+
+
+Mapper = Callable[[Callable[..., Any], list[dict[str, Any]], Thresholds, str], Iterator[tuple[int, Any]]]
+"""Runs `fn(person, thresholds, folder)` for every person; yields (index, result) as each finishes."""
+
+
+def serial_map(fn: Callable[..., Any], people: list[dict[str, Any]], thresholds: Thresholds,
+               folder: str) -> Iterator[tuple[int, Any]]:
+    for i, person in enumerate(people):
+        yield i, fn(person, thresholds, folder)
+
+
 def cohort_rows(manifest: dict[str, Any], thresholds: Thresholds, progress: Callable[[str], None],
-                folder: str | Path = ".") -> tuple[list[Row], list[str]]:
-    """Rows of every completed participant, and one note per participant left out (and why)."""
-    rows: list[Row] = []
-    notes: list[str] = []
-    people = manifest.get("participants", [])
-    for k, person in enumerate(people, 1):
-        if person.get("status") != "completed":
-            err = person.get("error") or {}
-            notes.append(f"{person.get('id')} (seed {person.get('seed')}) left out: {person.get('status')}"
-                         + (f" — {err.get('type')}: {err.get('message')}" if err else ""))
-            continue
-        progress(f"analysing participant {k}/{len(people)}: {person['id']}")
-        try:
-            rows.extend(participant_rows(person, thresholds, folder))
-        except (AnalysisInputError, OSError) as exc:
-            notes.append(f"{person['id']} (seed {person['seed']}) left out: {exc}")
-    return rows, notes
+                folder: str | Path = ".", mapper: Mapper = serial_map) -> tuple[list[Row], list[str]]:
+    """Rows of every completed participant (in the manifest's order, however the work was spread),
+    and one note per participant left out (and why)."""
+    people = list(manifest.get("participants", []))
+    results: dict[int, tuple[list[Row], str]] = {}
+    for done, (i, result) in enumerate(mapper(rows_or_note, people, thresholds, str(folder)), 1):
+        results[i] = result
+        progress(f"analysed participant {done}/{len(people)}: {people[i].get('id')}")
+    rows = [r for i in sorted(results) for r in results[i][0]]
+    return rows, [results[i][1] for i in sorted(results) if results[i][1]]
 
 
 def write_csv(rows: list[Row], path: Path) -> None:
