@@ -21,6 +21,7 @@ from app.core.vocabulary import TrialStatus
 from app.recording.reader import SessionFileError, SessionInfo, TrialInfo, read_session
 
 ANALYSED, EXCLUDED, NOT_ANALYSED = "analysed", "excluded", "not_analysed"
+MARKED_BAD = "marked bad by the experimenter"
 
 
 class AnalysisInputError(ValueError):
@@ -89,7 +90,9 @@ def _collect(path: str, progress: Callable[[str], None]) -> _Collected:
     for i, info in enumerate(trials, 1):
         progress(f"reading trial {i}/{n}: {info.key} ({info.mode}, {info.posture})")
         flags = _flags(info)
-        if benchtop.is_benchtop(info):
+        if info.bad_reason:  # the experimenter's judgement, stored in the file by the GUI
+            outcomes[info.group] = TrialOutcome(info, EXCLUDED, f"{MARKED_BAD}: {info.bad_reason}", tuple(flags))
+        elif benchtop.is_benchtop(info):
             outcomes[info.group] = _benchtop_outcome(path, info, flags)
         elif walking.is_walking(info):
             p = walking.prepare(path, info)
@@ -131,7 +134,8 @@ def _finish(c: _Collected, counts: dict[str, int], thresholds: Thresholds,
 def analyse_session(
     path: str, thresholds: Thresholds, progress: Callable[[str], None] = lambda _m: None
 ) -> SessionAnalysis:
-    """Read the session file and analyse each trial that counts (the latest group per block/trial)."""
+    """Read the session file and analyse each trial that counts (per block/trial the run
+    `SessionInfo.counted` picks); a trial marked bad is excluded, with its reason."""
     c = _collect(path, progress)
     counts = walking.equal_cycle_counts(list(c.prepared.values()))
     return _finish(c, counts, thresholds, progress)

@@ -30,10 +30,10 @@ from app.core.vocabulary import TrialStatus
 from app.recording.liveness import writer_alive, writer_identity
 from app.recording.records import EVENTS_DATASET, FORMAT_NAME, FORMAT_VERSION, FORMAT_VERSIONS, TRIALS_GROUP
 from app.recording.schema import BOOL_COLUMNS, COLUMNS
-from app.recording.session_info import Event, SessionInfo, TrialInfo, TrialSignals, as_int
+from app.recording.session_info import Event, SessionInfo, TrialInfo, TrialSignals, as_int, counting_run
 
 __all__ = ["Event", "SessionFileError", "SessionInfo", "TrialInfo", "TrialSignals", "group_number",
-           "read_events", "read_session", "read_signals", "read_trial", "resume_point", "writer_alive",
+           "counting_run", "read_events", "read_session", "read_signals", "read_trial", "resume_point", "writer_alive",
            "writer_identity"]
 
 _GROUP_RE = re.compile(r"^(\d{3,})_")
@@ -174,6 +174,9 @@ def _trial_info(g: h5py.Group, alive: bool) -> TrialInfo:
         benchtop_json=str(_attr(g, "benchtop_json", "")),
         datasets=tuple(sorted(k for k, v in g.items() if isinstance(v, h5py.Dataset))),
         event_counts=_event_counts(g, n_events),
+        chosen=bool(_attr(g, "chosen", False)),
+        bad_reason=str(_attr(g, "bad_reason", "")),
+        notes=str(_attr(g, "notes", "")),
     )
 
 
@@ -201,12 +204,12 @@ def read_session(path: PathLike) -> SessionInfo:
 
 
 def resume_point(info: SessionInfo, plan_keys: Sequence[str]) -> int:
-    """Index into the plan of the first trial whose latest group is not `completed`.
+    """Index into the plan of the first trial whose counting run (`SessionInfo.counting`) is not `completed`.
 
     `plan_keys` are the plan's `block/trial` keys in order; returns len(plan_keys) when every trial is
     completed. An interrupted or aborted trial is re-run from its start (docs/recording_format.md).
     """
-    latest = {t.key: t.status for t in info.trials}
+    latest = {key: t.status for key, t in info.counting().items()}
     for i, key in enumerate(plan_keys):
         if latest.get(key) != TrialStatus.COMPLETED:
             return i

@@ -316,6 +316,11 @@ class SessionRecorder:
             g.attrs[name] = value
         self._flush()
 
+    def annotate_session(self, attrs: dict[str, object]) -> None:
+        """Set root attributes after the start (the GUI's skips and checklist ticks, as JSON text)."""
+        self._file().attrs.update(attrs)
+        self._flush()
+
     def _file(self) -> h5py.File:
         if self._f is None:
             raise RecorderError(f"{self.path}: the recorder is closed; reopen it with SessionRecorder.open_existing")

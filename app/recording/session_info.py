@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -20,6 +20,20 @@ def as_int(value: object, default: int) -> int:
         return int(value)  # type: ignore[call-overload]
     except (TypeError, ValueError):
         return default
+
+
+def counting_run(statuses: Sequence[str], chosen: Sequence[bool] = ()) -> int:
+    """Which run of one block/trial counts, given its runs' statuses in recording order: the last run
+    the experimenter chose (`chosen`), else the last completed one, else the last one (-1: no runs).
+
+    The one rule for the GUI's session tree, `teleop analyze` (`SessionInfo.counted`) and resume."""
+    for i in range(len(chosen) - 1, -1, -1):
+        if i < len(statuses) and chosen[i]:
+            return i
+    for i in range(len(statuses) - 1, -1, -1):
+        if statuses[i] == "completed":
+            return i
+    return len(statuses) - 1
 
 
 @dataclass(frozen=True)
@@ -60,6 +74,11 @@ class TrialInfo:
     """Names of the group's datasets, sorted."""
     event_counts: Mapping[str, int] = field(default_factory=dict)
     """Number of committed events of each kind."""
+    chosen: bool = False
+    """The experimenter chose this run as the one that counts (attribute `chosen`)."""
+    bad_reason: str = ""
+    """Marked bad by the experimenter, and why (attribute `bad_reason`; empty: not marked)."""
+    notes: str = ""
 
     @property
     def name(self) -> str:
@@ -126,24 +145,37 @@ class SessionInfo:
         return as_int(self.attrs.get("format_version", -1), -1)
 
     def latest(self, key: str) -> TrialInfo | None:
-        """The group that counts for `block/trial`: the last one recorded."""
+        """The group recorded last for `block/trial` (not necessarily the one that counts)."""
         found = None
         for t in self.trials:
             if t.key == key:
                 found = t
         return found
 
+    def runs(self, key: str) -> tuple[TrialInfo, ...]:
+        """Every group of `block/trial`, in recording order."""
+        return tuple(t for t in self.trials if t.key == key)
+
+    def counting(self) -> dict[str, TrialInfo]:
+        """block/trial -> the run that counts (`counting_run`)."""
+        by_key: dict[str, list[TrialInfo]] = {}
+        for t in self.trials:
+            by_key.setdefault(t.key, []).append(t)
+        return {k: runs[counting_run([r.status for r in runs], [r.chosen for r in runs])]
+                for k, runs in by_key.items()}
+
     @property
     def counted(self) -> tuple[TrialInfo, ...]:
-        """The trials that count, in recording order: the latest group of each block/trial."""
-        latest = {t.key: t for t in self.trials}
-        return tuple(t for t in self.trials if latest[t.key] is t)
+        """The trials that count, in recording order: per block/trial the run `counting_run` picks
+        (the one the experimenter chose, else the last completed, else the last)."""
+        counts = self.counting()
+        return tuple(t for t in self.trials if counts[t.key] is t)
 
     @property
     def superseded_groups(self) -> tuple[str, ...]:
-        """Names of groups replaced by a later re-run of the same block/trial (not analysed)."""
-        latest = {t.key: t for t in self.trials}
-        return tuple(t.name for t in self.trials if latest[t.key] is not t)
+        """Names of the groups of a block/trial that do not count (another run does; not analysed)."""
+        counts = self.counting()
+        return tuple(t.name for t in self.trials if counts[t.key] is not t)
 
     @property
     def late_ticks(self) -> int:

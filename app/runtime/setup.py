@@ -92,7 +92,7 @@ class ResolvedSession:
     start_index: int
     """The trial to select first (0, or the resume point)."""
     recorded: dict[str, tuple[str, str]] = field(default_factory=dict)
-    """Resuming: {block/trial: (status, reason)} of each trial's latest recorded group."""
+    """Resuming: {block/trial: (status, reason)} of each trial's run that counts (`SessionInfo.counting`)."""
 
     @property
     def resuming(self) -> bool:
@@ -154,8 +154,8 @@ def _resolve_resume(setup: SessionSetup) -> ResolvedSession:
     fit = make_fit(setup, Fit(float(attrs["fit_toe_offset_deg"]), float(attrs["fit_height_m"]),
                               str(attrs["wrist_side"])))
     recorded: dict[str, tuple[str, str]] = {}
-    for t in info.trials:
-        recorded[t.key] = (t.status, t.reason)
+    for key, t in info.counting().items():  # the run that counts (the GUI tree and analyze use the same)
+        recorded[key] = (t.status, t.reason)
     return ResolvedSession(setup, plan, fit, int(attrs["seed"]), str(attrs["participant"]), start,  # type: ignore[call-overload]
                            {k: v for k, v in recorded.items() if k in keys})
 

@@ -84,7 +84,10 @@ class RunnerCommands:
             return
         i = self.model.skip()
         if i is not None:
-            self.message.emit(f"skipped {self.plan.trials[i].key}")
+            self._record_skips()
+            why = self.model.trials[i].skip_reason
+            self.message.emit(f"skipped {self.plan.trials[i].key}" + (f" ({why})" if why else
+                              " — select it and type the reason in Notes; it is saved in the file"))
             self.changed.emit()
 
     def repeat(self) -> None:
@@ -99,9 +102,3 @@ class RunnerCommands:
         if not self.running and self.counting is None:
             self.model.select(index)
             self.changed.emit()
-
-    def set_notes(self, text: str) -> None:
-        """The notes field: saved with the running trial (or the next one started)."""
-        self.notes_text = text
-        if self.model.running is not None:
-            self.sink.notes[self.model.running] = text

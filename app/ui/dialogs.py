@@ -1,4 +1,4 @@
-"""Small modal questions: the abort reason, the quit and re-arm confirmations.
+"""Small modal questions: the abort reason, why a trial is bad, the quit and re-arm confirmations.
 
 All keep Esc as E-STOP (the application-wide rule, see `keys.py`): Esc inside them sends the
 E-STOP and closes them. The abort dialog opens after the abort was sent (the trial is already
@@ -27,26 +27,38 @@ COMMON_REASONS = (
 )
 
 
+BAD_REASONS = (
+    "participant stumbled or stopped walking",
+    "participant did not follow the target",
+    "equipment problem (cable, cuff, gauge)",
+    "wrong settings for this trial",
+)
+
+
 class AbortReasonDialog(QDialog):
     """Asks why the trial is aborted; OK only with a reason."""
 
-    def __init__(self, parent: QWidget | None, trial: str) -> None:
+    def __init__(self, parent: QWidget | None, trial: str, *, title: str = "Abort trial", question: str = "",
+                 reasons: tuple[str, ...] = COMMON_REASONS, ok_text: str = "Save reason") -> None:
         super().__init__(parent)
-        self.setWindowTitle("Abort trial")
+        self.setWindowTitle(title)
         self.estopped = False
         v = QVBoxLayout(self)
-        v.addWidget(QLabel(f"<b>{trial}</b> is being stopped (the ramp out started when you pressed Abort).<br>"
-                           "Why was it aborted? The reason is saved with the trial."))
+        label = QLabel(question or f"<b>{trial}</b> is being stopped (the ramp out started when you pressed "
+                       "Abort).<br>Why was it aborted? The reason is saved with the trial.")
+        label.setWordWrap(True)
+        v.addWidget(label)
         self.reason = QComboBox()
         self.reason.setEditable(True)
-        self.reason.addItems(["", *COMMON_REASONS])
+        self.reason.addItems(["", *reasons])
         self.reason.setCurrentIndex(0)
         self.reason.lineEdit().setPlaceholderText("type or pick a reason (required)")
         v.addWidget(self.reason)
         v.addWidget(QLabel("Esc = E-STOP."))
         self.buttons = QDialogButtonBox()
-        self.ok = self.buttons.addButton("Save reason", QDialogButtonBox.ButtonRole.AcceptRole)
-        self.no_reason = self.buttons.addButton("No reason", QDialogButtonBox.ButtonRole.RejectRole)
+        self.ok = self.buttons.addButton(ok_text, QDialogButtonBox.ButtonRole.AcceptRole)
+        self.no_reason = self.buttons.addButton("No reason" if ok_text == "Save reason" else "Cancel",
+                                                QDialogButtonBox.ButtonRole.RejectRole)
         self.buttons.accepted.connect(self.accept)
         self.buttons.rejected.connect(self.reject)
         v.addWidget(self.buttons)
@@ -67,6 +79,18 @@ class AbortReasonDialog(QDialog):
 def ask_abort_reason(parent: QWidget | None, trial: str) -> str | None:
     """The reason typed, or None if cancelled (or E-STOPped meanwhile)."""
     dialog = AbortReasonDialog(parent, trial)
+    with EscapeFilter.during(dialog.reject):
+        ok = dialog.exec() == QDialog.DialogCode.Accepted
+    _back_to(parent)
+    return dialog.text() if ok else None
+
+
+def ask_bad_reason(parent: QWidget | None, run: str) -> str | None:
+    """Why run `run` is bad (`teleop analyze` leaves it out, with the reason); None if cancelled."""
+    dialog = AbortReasonDialog(parent, run, title="Mark the trial bad", ok_text="Mark bad",
+                               reasons=BAD_REASONS,
+                               question=f"Mark <b>{run}</b> as bad? `teleop analyze` leaves it out and lists "
+                                        "the reason. Why is it bad?")
     with EscapeFilter.during(dialog.reject):
         ok = dialog.exec() == QDialog.DialogCode.Accepted
     _back_to(parent)

@@ -3,7 +3,8 @@
 Keys (also on the buttons): Space/Enter start the selected trial (after a 3-2-1 countdown), A abort
 (at once; asks for the reason afterwards), S skip, R repeat, Esc E-STOP (always, anywhere in the
 application; it latches until Ctrl+E re-arms, after a confirmation), Ctrl+Q quit (asks first when a
-trial runs). A red banner appears when the control process stops answering or the E-STOP holds.
+trial runs or trials are left). Under the tree: *Count this run* and *Mark bad…* act on the trial (or
+the run) clicked in the tree; Notes write to the selected trial (`trial_review.py`). A red banner appears when the control process stops answering or the E-STOP holds.
 """
 
 from __future__ import annotations
@@ -61,8 +62,21 @@ class ExperimenterWindow(QMainWindow):
                              f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
 
-        self.tree = SessionTree(r.model, r.select)
-        self.notes_label = QLabel("Notes (saved with the next trial)")
+        self.tree = SessionTree(r.model, r.select, checks=r.checks)
+        self.review_buttons: dict[str, QPushButton] = {}
+        review = QHBoxLayout()
+        for name, text, tip in (("count", "Count this run", "the run clicked in the tree is the one that counts "
+                                 "(default: the last completed run); saved in the file, used by teleop analyze"),
+                                ("bad", "Mark bad…", "mark the trial (or the run) clicked in the tree bad, with a "
+                                 "reason; teleop analyze leaves it out")):
+            b = QPushButton(text)
+            b.setToolTip(tip)
+            b.setFocusPolicy(Qt.FocusPolicy.NoFocus)
+            review.addWidget(b)
+            self.review_buttons[name] = b
+        review.addStretch(1)
+        self.notes_label = QLabel("Notes")
+        self.notes_label.setWordWrap(True)
         self.notes = QPlainTextEdit()
         self.notes.setPlaceholderText("click here to type notes about this trial — saved in its recording; "
                                       "Tab or a click elsewhere gives the keys back")
@@ -73,6 +87,7 @@ class ExperimenterWindow(QMainWindow):
         lv.setContentsMargins(0, 0, 0, 0)
         lv.addWidget(QLabel("<b>Session</b> — click a trial to run it next"))
         lv.addWidget(self.tree, 1)
+        lv.addLayout(review)
         lv.addWidget(self.notes_label)
         lv.addWidget(self.notes)
 
@@ -136,6 +151,9 @@ class ExperimenterWindow(QMainWindow):
         for name, fn in actions.items():
             self.buttons[name].clicked.connect(fn)
         self.estop_button.clicked.connect(self.on_estop)
+        self.review_buttons["count"].clicked.connect(self.on_count_run)
+        self.review_buttons["bad"].clicked.connect(self.on_mark_bad)
+        self._notes_for: tuple[int | None, bool] | None = None
         self.shortcuts = add_shortcuts(self, actions)
         self.escape = EscapeFilter(self.on_estop, self)
         self.escape.install()
@@ -169,6 +187,32 @@ class ExperimenterWindow(QMainWindow):
         reason = dialogs.ask_abort_reason(self, r.plan.trials[i].key)
         if reason:
             r.set_abort_reason(i, reason)
+
+    def _picked(self) -> tuple[int, int] | None:
+        """(trial, run) the review buttons act on: the row clicked, if it is the selected trial's."""
+        m = self.runner.model
+        picked = self.tree.picked_run
+        if picked is not None and picked[0] == m.selected:
+            return picked
+        c = self.runner.checks.get(m.selected) if m.selected is not None else None
+        return (c.index, c.counting) if c is not None and c.runs else None
+
+    def on_count_run(self) -> None:
+        picked = self._picked()
+        if picked is not None and not self.runner.running:
+            self.runner.choose_run(*picked)
+
+    def on_mark_bad(self) -> None:
+        picked = self._picked()
+        r = self.runner
+        if picked is None or r.running:
+            return
+        i, k = picked
+        c = r.checks[i]
+        name = f"{r.plan.trials[i].key} (run {k + 1} of {len(c.runs)})" if len(c.runs) > 1 else r.plan.trials[i].key
+        reason = dialogs.ask_bad_reason(self, name)
+        if reason:
+            r.mark_bad(i, k, reason)
 
     def on_rearm(self) -> None:
         r = self.runner
@@ -217,6 +261,11 @@ class ExperimenterWindow(QMainWindow):
         r = self.runner
         m = r.model
         self.tree.refresh()
+        self._show_notes_of(r.notes_target)
+        picked = self._picked()
+        idle = not r.running and r.counting is None and not r.closed
+        self.review_buttons["count"].setEnabled(idle and picked is not None and len(r.checks[picked[0]].runs) > 1)
+        self.review_buttons["bad"].setEnabled(idle and picked is not None)
         ok = r.link_ok and not r.closed
         self.buttons["start"].setEnabled(ok and r.can_start)
         self.buttons["abort"].setEnabled(ok and (r.running or r.counting is not None))
@@ -233,6 +282,27 @@ class ExperimenterWindow(QMainWindow):
             self.buttons["start"].setText(f"▶ Start {m.trials[m.selected].spec.trial}  [Space]")
         else:
             self.buttons["start"].setText("▶ Start  [Space]")
+
+    def _show_notes_of(self, index: int | None) -> None:
+        """The notes field shows (and edits) the notes of trial `index` once it becomes the target."""
+        m = self.runner.model
+        key = (index, index is not None and m.running == index)  # a start or an end reloads it too
+        if key == self._notes_for:
+            return
+        self._notes_for = key
+        if index is None:
+            self.notes_label.setText("Notes")
+            text = ""
+        else:
+            t = m.trials[index]
+            what = {"running": "saved with the running trial", "skipped": "the reason it was skipped",
+                    "pending": "saved with it when it starts"}.get(t.status, "saved in its recording")
+            self.notes_label.setText(f"Notes on <b>{t.spec.key}</b> ({what})")
+            text = t.notes
+        if self.notes.toPlainText() != text:
+            self.notes.blockSignals(True)
+            self.notes.setPlainText(text)
+            self.notes.blockSignals(False)
 
     def show_banner(self, text: str) -> None:
         self.banner.setText(text)
@@ -252,13 +322,10 @@ class ExperimenterWindow(QMainWindow):
         spec = self.runner.plan.trials[index]
         self.plots.configure(spec)
         self.status.add_trial_header(spec.key)
-        self.notes_label.setText(f"Notes (saved with {spec.key})")
+        self.refresh()
 
     def _trial_ended(self, index: int, status: str, reason: str) -> None:  # noqa: ARG002
-        self.notes.blockSignals(True)
-        self.notes.clear()
-        self.notes.blockSignals(False)
-        self.notes_label.setText("Notes (saved with the next trial)")
+        self.refresh()
 
     def _frame(self) -> None:
         self.plots.refresh()

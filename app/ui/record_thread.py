@@ -11,15 +11,25 @@ A failed write (disk full, file gone) is kept in `error`; the runner shows it an
 `annotate(index, attrs)` sets attributes of trial `index`'s latest recording after the fact (the
 abort reason asked once the ramp out has started, notes typed after the trial): through the open
 trial's writer while it records, else on its finished group, in stream order with everything else.
+`annotate_group(group, attrs)` does it on one named run (the run chosen to count, one marked bad);
+`annotate_session(attrs)` on the root (skips, checklist ticks).
+
+`check(index, key)` reads what the file holds of trial `key` once everything before it is written:
+every run, which one counts (`SessionInfo.counting`, the rule `teleop analyze` uses) and each run's
+numbers (`app.analysis.trial_check`, the analysis' own code); the answer (`Checked`) waits in
+`checked` for the runner's next frame.
 """
 
 from __future__ import annotations
 
 import queue
 import threading
+from dataclasses import dataclass
 
 import numpy as np
 
+from app.analysis.trial_check import TrialCheck, check_trial
+from app.recording.reader import SessionFileError, TrialInfo, read_session
 from app.recording.sink import RecorderSink
 from app.runtime.stream import Record, TrialStart, drop_row
 
@@ -31,12 +41,40 @@ class _Annotation:
         self.index, self.attrs = index, attrs
 
 
+class _GroupAnnotation:
+    def __init__(self, group: str, attrs: dict[str, object]) -> None:
+        self.group, self.attrs = group, attrs
+
+
+class _SessionAnnotation:
+    def __init__(self, attrs: dict[str, object]) -> None:
+        self.attrs = attrs
+
+
+class _Check:
+    def __init__(self, index: int, key: str) -> None:
+        self.index, self.key = index, key
+
+
+@dataclass(frozen=True)
+class Checked:
+    """Trial `index`'s runs in the file (recording order), their numbers, and the one that counts."""
+
+    index: int
+    runs: tuple[TrialInfo, ...]
+    checks: tuple[TrialCheck, ...]
+    counting: int
+    """Index into `runs` of the run that counts (-1: none recorded)."""
+    error: str = ""
+
+
 class RecorderThread:
     def __init__(self, sink: RecorderSink) -> None:
         self.sink = sink
         self.error: BaseException | None = None
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._groups: dict[int, str] = {}  # trial index -> HDF5 path of its latest recording
+        self.checked: queue.SimpleQueue[Checked] = queue.SimpleQueue()
         self._thread = threading.Thread(target=self._run, name="session-recorder", daemon=True)
         self._thread.start()
 
@@ -59,6 +97,15 @@ class RecorderThread:
     def annotate(self, index: int, attrs: dict[str, str]) -> None:
         self._queue.put(_Annotation(index, dict(attrs)))
 
+    def annotate_group(self, group: str, attrs: dict[str, object]) -> None:
+        self._queue.put(_GroupAnnotation(group, dict(attrs)))
+
+    def annotate_session(self, attrs: dict[str, object]) -> None:
+        self._queue.put(_SessionAnnotation(dict(attrs)))
+
+    def check(self, index: int, key: str) -> None:
+        self._queue.put(_Check(index, key))
+
     def close(self, timeout_s: float = 60.0) -> None:
         """Write everything queued, then stop the thread."""
         if self._thread.is_alive():
@@ -80,6 +127,14 @@ class RecorderThread:
                         row(r)
                 elif isinstance(item, _Annotation):
                     self._annotate(item)
+                elif isinstance(item, _GroupAnnotation):
+                    if not sink.recorder.closed:
+                        sink.recorder.annotate_trial(item.group, item.attrs)
+                elif isinstance(item, _SessionAnnotation):
+                    if not sink.recorder.closed:
+                        sink.recorder.annotate_session(item.attrs)
+                elif isinstance(item, _Check):
+                    self._check(item)
                 else:
                     sink.record(item)
                     if isinstance(item, TrialStart):
@@ -99,3 +154,19 @@ class RecorderThread:
         if group is None or rec.closed:
             return
         rec.annotate_trial(group, item.attrs)
+
+    def _check(self, item: _Check) -> None:
+        rec = self.sink.recorder
+        if rec.closed:
+            return
+        path = str(rec.path)
+        try:
+            info = read_session(path)
+            runs = info.runs(item.key)
+            counting = info.counting().get(item.key)
+            checks = tuple(check_trial(path, t) for t in runs)
+        except (SessionFileError, OSError, ValueError) as exc:  # shown in the tree; the recording goes on
+            self.checked.put(Checked(item.index, (), (), -1, f"could not read the trial back: {exc}"))
+            return
+        at = next((k for k, t in enumerate(runs) if t is counting), -1)
+        self.checked.put(Checked(item.index, runs, checks, at))

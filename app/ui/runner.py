@@ -33,14 +33,15 @@ from app.ui.commands import ABORT_NO_REASON, RunnerCommands
 from app.ui.countdown import Countdown
 from app.ui.live_status import LiveTrial
 from app.ui.record_thread import RecorderThread
-from app.ui.session_model import COMPLETED, INTERRUPTED, SessionModel
+from app.ui.session_model import COMPLETED, INTERRUPTED, SKIPPED, SessionModel
+from app.ui.trial_review import TrialReview
 
 EXIT_OK, EXIT_TRIAL_FAILED = 0, 3
 QUIT_REASON = "the experimenter quit the session during the trial"
 LOST_REASON = "control process died"
 
 
-class SessionRunner(QObject, RunnerCommands):
+class SessionRunner(QObject, RunnerCommands, TrialReview):
     changed = Signal()
     """The model changed (states, selection, what is enabled)."""
     trial_started = Signal(int)
@@ -84,7 +85,11 @@ class SessionRunner(QObject, RunnerCommands):
         self.link_ok = True
         self.closed = False
         self.exit_code: int | None = None
-        self.notes_text = ""
+        self.checks = {}
+        self._notes_dirty: dict[int, str] = {}
+        self._notes_timer = QTimer(self)
+        self._notes_timer.setSingleShot(True)
+        self._notes_timer.timeout.connect(self.write_notes)
         self._quit_pending = False
         self._interrupted_now: int | None = None
         self._timer = QTimer(self)
@@ -106,6 +111,9 @@ class SessionRunner(QObject, RunnerCommands):
         self.sink.record(SessionStart(s.participant, self.plan.name, self.plan.source_path,
                                       len(self.plan.trials), now_iso(), s.setup.backend, s.seed))
         self._timer.start()
+        for t in self.model.trials:  # a resumed session: the numbers of what the file holds
+            if t.history:
+                self.request_check(t.index)
         if self.autostart:
             QTimer.singleShot(self.autostart_gap_ms, self._auto_next)
 
@@ -161,6 +169,7 @@ class SessionRunner(QObject, RunnerCommands):
                 self._lost()
         if self.sink.error is not None and not self._write_failed:
             self._recording_failed(self.sink.error)
+        self._take_checks()
         self._drew = now >= self._draw_at
         if self._drew:  # slow drawing: one window per frame, so no two paints run back to back
             t0 = time.perf_counter()
@@ -205,7 +214,7 @@ class SessionRunner(QObject, RunnerCommands):
         self.model.trial_ended(rec.index, rec.status, rec.reason, note)
         if rec.status == INTERRUPTED:
             self._interrupted_now = rec.index
-        self.notes_text = ""
+        self.request_check(rec.index)
         if note:
             self.message.emit(f"notes saved with {rec.spec.key}")
         self.trial_ended.emit(rec.index, rec.status, rec.reason)
@@ -284,10 +293,16 @@ class SessionRunner(QObject, RunnerCommands):
         except (RuntimeError, OSError) as err:  # the process is gone or still busy: say so, start nothing
             self.message.emit(f"cannot start {spec.key}: {err}")
             return False
+        t = self.model.trials[i]
+        if t.history or t.status == SKIPPED:  # a new run: its own notes (the old ones stay with the old run)
+            t.notes = ""
+        was_skipped = t.status == SKIPPED
         self.model.trial_started(i)
         self.live.begin(i, spec)
-        if self.notes_text:
-            self.sink.notes[i] = self.notes_text
+        if was_skipped:
+            self._record_skips()
+        if t.notes:
+            self.sink.notes[i] = t.notes
         self.trial_started.emit(i)
         self.changed.emit()
         return True
@@ -315,6 +330,8 @@ class SessionRunner(QObject, RunnerCommands):
         status, reason = self.model.session_status()
         if not self.link_ok and status == COMPLETED:
             reason = "control process died after the last trial"
+        self._notes_timer.stop()
+        self.write_notes()
         self.sink.record(SessionEnd(status, reason, self.model.trials_run))
         try:
             if self.link_ok:

@@ -1,8 +1,18 @@
-"""The session as a tree: blocks, their trials, each trial's state; the next trial selected."""
+"""The session as a tree: blocks, their trials, each trial's state and numbers; the next trial selected.
+
+Columns: trial, state, and what the trial is (mode, haptics, axis, duration, trajectory) until it has
+run, then its result: its numbers once its end is written (`app.analysis.trial_check`) — or why
+there are none; the details stay in the tooltip. Nothing is wider than the tree (no horizontal
+scrolling: a row's middle is always under the mouse where it shows). A trial run more than once lists its
+runs as children (collapsed: the rows below never move under the mouse; expand the trial to see
+them), the one that counts marked `✓ counts` (clicking a run picks it for *Count this run* and
+*Mark bad…*).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QBrush, QColor
@@ -13,7 +23,22 @@ from app.protocol.spec import TrialSpec
 from app.ui import theme
 from app.ui.session_model import RUNNING, SessionModel
 
+if TYPE_CHECKING:
+    from app.ui.record_thread import Checked
+
 INDEX_ROLE = Qt.ItemDataRole.UserRole
+RUN_ROLE = Qt.ItemDataRole.UserRole + 1
+COUNTS = "✓ counts"
+RESULT_COLUMN = 2
+
+
+def run_line(c: Checked, k: int) -> tuple[str, str]:
+    """(state, result) texts of run k of a checked trial."""
+    info, check = c.runs[k], c.checks[k]
+    state = f"run {k + 1}: {info.status}" + ("  " + COUNTS if k == c.counting else "")
+    if info.bad_reason:
+        state += "  ✗ bad"
+    return state, check.text()
 
 
 def trial_details(spec: TrialSpec) -> str:
@@ -26,11 +51,16 @@ def trial_details(spec: TrialSpec) -> str:
 class SessionTree(QTreeWidget):
     """Columns: trial, state, details. Clicking a trial (when none runs) selects it as the next one."""
 
-    def __init__(self, model: SessionModel, on_select: Callable[[int], None], parent=None) -> None:
+    def __init__(self, model: SessionModel, on_select: Callable[[int], None], parent=None,
+                 checks: dict[int, Checked] | None = None) -> None:
         super().__init__(parent)
         self.model = model
+        self.checks: dict[int, Checked] = checks if checks is not None else {}
+        self.picked_run: tuple[int, int] | None = None
+        """(trial, run) clicked in the tree: what *Count this run* and *Mark bad…* act on."""
         self.setColumnCount(3)
-        self.setHeaderLabels(["trial", "state", "details"])
+        self.setHeaderLabels(["trial", "state", "details · result (last 30 s)"])
+        self.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         self.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
         self.setFocusPolicy(Qt.FocusPolicy.NoFocus)  # keys stay with the window's shortcuts
         self.setRootIsDecorated(True)
@@ -54,7 +84,8 @@ class SessionTree(QTreeWidget):
             for i in indices:
                 spec = model.trials[i].spec
                 item = QTreeWidgetItem([spec.trial, "", trial_details(spec)])
-                item.setToolTip(2, trial_details(spec))
+                item.setToolTip(0, trial_details(spec))
+                item.setToolTip(RESULT_COLUMN, trial_details(spec))
                 item.setData(0, INDEX_ROLE, i)
                 top.addChild(item)
                 self.items[i] = item
@@ -65,18 +96,31 @@ class SessionTree(QTreeWidget):
 
     def _clicked(self, item: QTreeWidgetItem, column: int) -> None:  # noqa: ARG002
         i = item.data(0, INDEX_ROLE)
-        if i is not None:
-            self._on_select(int(i))
+        if i is None:
+            return
+        run = item.data(0, RUN_ROLE)
+        c = self.checks.get(int(i))
+        if run is None and c is not None and c.runs:
+            run = c.counting
+        self.picked_run = (int(i), int(run)) if run is not None else None
+        self._on_select(int(i))
 
     def refresh(self) -> None:
         m = self.model
         for i, item in self.items.items():
             t = m.trials[i]
-            text = t.status + (f" ({t.runs}×)" if t.runs > 1 else "")
+            c = self.checks.get(i)
+            text = t.status
+            if t.status != RUNNING:  # e.g. a repeat aborted: the earlier completed run counts
+                text = t.counted_status
+                if len(t.history) > 1:
+                    text += f" · run {t.counting + 1}/{len(t.history)} counts"
+            if c is not None and c.runs and c.runs[c.counting].bad_reason and t.status != RUNNING:
+                text += " · ✗ bad"
             if i == m.selected and m.running is None:
                 text += "  ◀ next"
             item.setText(1, text)
-            item.setForeground(1, QBrush(QColor(theme.STATE_COLORS.get(t.status, "#000000"))))
+            item.setForeground(1, QBrush(QColor(theme.STATE_COLORS.get(text.split(" ")[0], "#000000"))))
             f = item.font(1)
             f.setBold(t.status == RUNNING or i == m.selected)
             item.setFont(1, f)
@@ -84,9 +128,38 @@ class SessionTree(QTreeWidget):
             if t.notes:
                 tip = f"{tip}\nnotes: {t.notes}".strip()
             item.setToolTip(1, tip)
+            self._show_result(item, t.status, c, trial_details(t.spec))
         sel = m.selected if m.selected is not None else m.running
         if sel is not None:
             self.setCurrentItem(self.items[sel])
             self.scrollToItem(self.items[sel])
         else:
             self.clearSelection()
+
+    def _show_result(self, item: QTreeWidgetItem, status: str, c: Checked | None, details: str) -> None:
+        """The result column of a trial row and, for several runs, one child row per run."""
+        if status == RUNNING or c is None or not c.runs:
+            item.setText(RESULT_COLUMN, c.error if c is not None and c.error else details)
+            return
+        result = c.checks[c.counting].text()
+        item.setText(RESULT_COLUMN, result)
+        item.setToolTip(RESULT_COLUMN, f"{result}\n{details}")
+        index = item.data(0, INDEX_ROLE)
+        while item.childCount() > (len(c.runs) if len(c.runs) > 1 else 0):
+            item.removeChild(item.child(item.childCount() - 1))
+        if len(c.runs) < 2:
+            return
+        for k in range(len(c.runs)):
+            state, result = run_line(c, k)
+            if k < item.childCount():
+                child = item.child(k)
+            else:
+                child = QTreeWidgetItem([c.runs[k].name, "", ""])
+                child.setData(0, INDEX_ROLE, index)
+                child.setData(0, RUN_ROLE, k)
+                item.addChild(child)
+            child.setText(0, f"  {c.runs[k].name}")
+            child.setText(1, state)
+            child.setText(RESULT_COLUMN, result)
+            child.setToolTip(RESULT_COLUMN, c.runs[k].bad_reason or result)
+            child.setForeground(1, QBrush(QColor(theme.STATE_COLORS.get(c.runs[k].status, "#000000"))))

@@ -65,7 +65,7 @@ def _trial(number: int, key: str, status: str) -> TrialInfo:
     return TrialInfo(f"/trials/{number:03d}_{block}__{trial}", number, block, trial, status, status)
 
 
-def test_resume_point_is_the_first_trial_whose_latest_group_is_not_completed() -> None:
+def test_resume_point_is_the_first_trial_whose_counting_run_is_not_completed() -> None:
     plan = ["train/a", "train/b", "test/a", "test/b"]
 
     def point(*trials: TrialInfo) -> int:
@@ -76,8 +76,9 @@ def test_resume_point_is_the_first_trial_whose_latest_group_is_not_completed() -
     assert point(_trial(0, "train/a", "completed"), _trial(1, "train/b", "interrupted")) == 1
     assert point(_trial(0, "train/a", "completed"), _trial(1, "train/b", "aborted"),
                  _trial(2, "train/b", "completed")) == 2
-    # the latest group counts, even if an earlier one completed
-    assert point(_trial(0, "train/a", "completed"), _trial(1, "train/a", "aborted")) == 0
+    # a repeat that was aborted does not undo the completed run before it (the last completed counts)
+    assert point(_trial(0, "train/a", "completed"), _trial(1, "train/a", "aborted")) == 1
+    assert point(_trial(0, "train/a", "aborted"), _trial(1, "train/a", "interrupted")) == 0
     assert point(*(_trial(i, k, "completed") for i, k in enumerate(plan))) == 4
 
 

@@ -46,16 +46,17 @@ def test_notes_take_the_keys_only_after_a_click_and_give_them_back(open_gui, qtb
     assert r.model.running is None and r.model.trials[1].status == "pending", "no key acted on the session"
     press(exp, Qt.Key.Key_Tab)  # Tab gives the keys back
     assert not exp.notes.hasFocus() and "Space start" in exp.keys_cue.text()
-    press(exp, Qt.Key.Key_S)
-    assert r.model.trials[0].status == "skipped" and exp.notes.toPlainText() == "ras ok"
+    press(exp, Qt.Key.Key_S)  # the notes typed on the selected trial become its skip reason
+    assert r.model.trials[0].status == "skipped" and r.model.trials[0].skip_reason == "ras ok"
+    assert exp.notes.toPlainText() == "", "the notes field now shows the next trial's (none yet)"
 
     click(qtbot, exp.notes.viewport())
-    type_text(exp, " more")
+    type_text(exp, "more")
     click(qtbot, exp.tree.viewport())  # a click elsewhere (the session tree) gives them back too
     assert not exp.notes.hasFocus()
     press(exp, Qt.Key.Key_Space)
     qtbot.waitUntil(lambda: r.model.running == 1, timeout=WAIT_MS)
-    assert exp.notes.toPlainText() == "ras ok more"
+    assert exp.notes.toPlainText() == "more"
 
 
 def test_keys_work_in_a_resumed_session(open_gui, qtbot):
