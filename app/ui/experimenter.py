@@ -25,10 +25,12 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.recording import diskspace
 from app.ui import dialogs, theme
 from app.ui.keys import EscapeFilter, NotesFocus, add_shortcuts
 from app.ui.live_plots import LivePlots
 from app.ui.runner import SessionRunner
+from app.ui.session_bar import SessionBar
 from app.ui.session_tree import SessionTree
 from app.ui.status_panel import StatusPanel
 
@@ -61,6 +63,13 @@ class ExperimenterWindow(QMainWindow):
         self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · "
                              f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.header.setWordWrap(True)
+        self.notice = QLabel("")
+        self.notice.setStyleSheet(theme.NOTICE_STYLE)
+        self.notice.setWordWrap(True)
+        self.notice.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.notice.hide()
+        self.session_bar = SessionBar(str(r.recorder.path), self._recording_state, self._bytes_left)
 
         self.tree = SessionTree(r.model, r.select, checks=r.checks)
         self.review_buttons: dict[str, QPushButton] = {}
@@ -135,7 +144,9 @@ class ExperimenterWindow(QMainWindow):
         v.addWidget(self.estop_banner)
         v.addWidget(self.countdown_label)
         v.addWidget(self.done_banner)
+        v.addWidget(self.notice)
         v.addWidget(self.header)
+        v.addWidget(self.session_bar)
         v.addWidget(split, 1)
         v.addLayout(bar)
         self.setCentralWidget(central)
@@ -304,6 +315,24 @@ class ExperimenterWindow(QMainWindow):
             self.notes.setPlainText(text)
             self.notes.blockSignals(False)
 
+    def show_notice(self, text: str) -> None:
+        """A warning that needs no action now (e.g. the participant already has a session of this protocol)."""
+        self.notice.setText(text)
+        self.notice.setVisible(bool(text))
+
+    def _recording_state(self) -> str:
+        r = self.runner
+        if r.closed:
+            return "closed"
+        if r.sink.error is not None:
+            return "✗ RECORDING FAILED"
+        return "recording" if r.running else "open"
+
+    def _bytes_left(self) -> int:
+        m = self.runner.model
+        left = [t.spec.duration_s for t in m.trials if t.counted_status != "completed"]
+        return diskspace.session_bytes(left) if left else 0
+
     def show_banner(self, text: str) -> None:
         self.banner.setText(text)
         self.banner.show()
@@ -335,6 +364,8 @@ class ExperimenterWindow(QMainWindow):
 
     def _finished(self, code: int) -> None:  # noqa: ARG002
         self.refresh()
+        self.session_bar.tick()
+        self.session_bar.stop()
         self._remove_filters()
 
     def _remove_filters(self) -> None:

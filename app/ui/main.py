@@ -123,6 +123,11 @@ def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = 
         exp.close()
 
     runner.finished.connect(closed)
+    if not session.resuming:  # the same participant and protocol already recorded here: a resume may be meant
+        from app.recording.catalog import duplicate_warning, sessions_of
+
+        earlier = sessions_of(recorder.path.parent, session.participant, session.plan.name, exclude=recorder.path)
+        exp.show_notice(duplicate_warning(earlier, session.participant, session.plan.name))
     if status.realtime_priority != "SCHED_FIFO":
         exp.statusBar().showMessage(f"warning: real-time priority {status.realtime_priority} "
                                     "(recorded in the file)", 60000)

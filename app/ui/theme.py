@@ -64,3 +64,5 @@ def font(point_size: int, bold: bool = False) -> QFont:
     f.setPointSize(point_size)
     f.setBold(bold)
     return f
+
+NOTICE_STYLE = "QLabel { background: #fff3cd; color: #5d4200; border: 1px solid #e0b100; padding: 6px; }"
