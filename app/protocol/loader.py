@@ -31,6 +31,8 @@ from app.protocol.schema import (
     ALLOWED_MODES,
     BLOCK_KEYS,
     BUILTIN,
+    CHECKLIST_MAX_CHARS,
+    CHECKLIST_MAX_ITEMS,
     DEVICE_CONSTANTS,
     DEVICE_LIMITS,
     INVALID,
@@ -133,7 +135,7 @@ def _compile_text(text: str, file: Path, shown: str, report: Report, device: Dev
     if trials is None or report:
         return None
     return Plan(name=compiler.name, description=compiler.description, source_path=shown, yaml_text=text,
-                trials=tuple(trials))
+                trials=tuple(trials), checklists=tuple(compiler.checklists.items()))
 
 
 class _Compiler:
@@ -146,6 +148,7 @@ class _Compiler:
         self.device = device
         self.device_settings: Layer = {}
         self.top_gains: Layer = {}
+        self.checklists: dict[str, tuple[str, ...]] = {}
 
     # --- top level ---------------------------------------------------------------------------
     def run(self, top: YMap) -> list[TrialSpec] | None:
@@ -204,6 +207,10 @@ class _Compiler:
         name = self._required_text(block, "name", path, "give the block a name", name=True)
         self._unique(name, block, path, seen, "block names must be unique in a protocol")
         layer = self._layer(block, path)
+        if "checklist" in block.items and name is not INVALID:
+            items = self._checklist(block.items["checklist"], block.key_lines["checklist"], join(path, "checklist"))
+            if items:
+                self.checklists[name] = items
         trial_nodes = self._required_list(block, "trials", path, "a block needs at least one trial")
         for key in ("kind", "posture", "mode"):
             if key not in layer and key not in defaults and (not trial_nodes or any(
@@ -293,6 +300,24 @@ class _Compiler:
         return INVALID if gains is None else gains
 
     # --- helpers -----------------------------------------------------------------------------
+    def _checklist(self, node: YNode, line: int, path: str) -> tuple[str, ...]:
+        """`checklist:` a list of short texts the experimenter ticks before the block's first trial."""
+        hint = f"a list of at most {CHECKLIST_MAX_ITEMS} short texts, e.g. [tare the gauges, check the cuff]"
+        if not isinstance(node, YList) or not node.items or len(node.items) > CHECKLIST_MAX_ITEMS:
+            got = f"a list of {len(node.items)}" if isinstance(node, YList) else describe_type(node)
+            self.r.add(line, path, f"must be {hint}; got {got}")
+            return ()
+        items = []
+        for k, item in enumerate(node.items):
+            text = read_text(item, item.line, f"{path}[{k}]", self.r, name=False)
+            if text is INVALID:
+                continue
+            if not text or len(text) > CHECKLIST_MAX_CHARS:
+                self.r.add(item.line, f"{path}[{k}]", f"must be 1 to {CHECKLIST_MAX_CHARS} characters; got {len(text)}")
+                continue
+            items.append(text)
+        return tuple(items)
+
     def _required_text(self, node: YMap, key: str, path: str, hint: str, *, name: bool = False) -> Any:
         if key not in node.items:
             self.r.add(node.line, join(path, key), f"missing; {hint}")

@@ -30,7 +30,9 @@ ALLOWED_MODES: tuple[str, ...] = MODES + BENCHTOP_MODES
 
 TOP_KEYS = ("name", "description", "device", "gains", "defaults", "blocks")
 SETTINGS = ("kind", "posture", "mode", "haptics", "ilc", "x_axis", "duration_s", "trajectory", "gains")
-BLOCK_KEYS = ("name", *SETTINGS, "trials")
+BLOCK_KEYS = ("name", *SETTINGS, "checklist", "trials")
+CHECKLIST_MAX_ITEMS = 20
+CHECKLIST_MAX_CHARS = 200
 TRIAL_KEYS = ("name", *SETTINGS)
 ILC_KEYS = ("last_s",)
 REQUIRED_SETTINGS = ("kind", "posture", "mode", "trajectory")

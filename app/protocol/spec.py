@@ -336,3 +336,8 @@ class Plan:
     source_path: str
     yaml_text: str
     trials: tuple[TrialSpec, ...]
+    checklists: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    """(block, its `checklist:` items) for the blocks that list any: ticked before the block's first trial."""
+
+    def checklist(self, block: str) -> tuple[str, ...]:
+        return next((items for name, items in self.checklists if name == block), ())

@@ -27,6 +27,7 @@ from PySide6.QtWidgets import (
 
 from app.recording import diskspace
 from app.ui import dialogs, theme
+from app.ui.checklist import ask_checklist
 from app.ui.keys import EscapeFilter, NotesFocus, add_shortcuts
 from app.ui.live_plots import LivePlots
 from app.ui.runner import SessionRunner
@@ -187,7 +188,17 @@ class ExperimenterWindow(QMainWindow):
 
     # ---- actions ---------------------------------------------------------------------------------
     def on_start(self) -> None:
-        self.runner.start_selected()
+        r = self.runner
+        i = r.model.selected
+        if i is not None and r.can_start and not r.autostart:
+            items = r.checklist_due(i)
+            if items:
+                who = ask_checklist(self, r.plan.trials[i].block, items, r.checklist_by)
+                if who is None:
+                    return
+                r.checklist_by = who
+                r.record_checklist(i, who)
+        r.start_selected()
 
     def on_abort(self) -> None:
         """Abort at once (the ramp out starts now), then ask why; a countdown is just cancelled."""

@@ -86,6 +86,8 @@ class SessionRunner(QObject, RunnerCommands, TrialReview):
         self.closed = False
         self.exit_code: int | None = None
         self.checks = {}
+        self.checklists_done: dict[str, dict[str, object]] = {}
+        self.checklist_by = ""
         self._notes_dirty: dict[int, str] = {}
         self._notes_timer = QTimer(self)
         self._notes_timer.setSingleShot(True)

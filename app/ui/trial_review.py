@@ -10,13 +10,16 @@ Everything here ends up in the session file through the recorder thread, in stre
 - notes apply to the selected trial: the running one, a finished one (its run that counts, written
   after a short pause in typing and at the end of the session), a skipped one (the notes are its skip
   reason), or one not run yet (saved with its run when it starts);
-- skips: root attribute `skipped_json`, a JSON list of `{"trial", "reason"}`.
+- skips: root attribute `skipped_json`, a JSON list of `{"trial", "reason"}`;
+- a block's checklist, ticked before its first trial: root attribute `checklist_json`, a JSON list
+  of `{"block", "items", "by", "at"}` (ISO 8601 time).
 """
 
 from __future__ import annotations
 
 import json
 import queue
+from datetime import UTC, datetime
 
 from app.ui.record_thread import Checked
 from app.ui.session_model import SKIPPED
@@ -116,6 +119,18 @@ class TrialReview:
             else:
                 self.sink.annotate(i, {"notes": text})
             self.message.emit(f"notes saved with {self.plan.trials[i].key}")
+
+    def checklist_due(self, index: int) -> tuple[str, ...]:
+        """The checklist to tick before trial `index` starts: its block's, until ticked in this session."""
+        block = self.plan.trials[index].block
+        return () if block in self.checklists_done else self.plan.checklist(block)
+
+    def record_checklist(self, index: int, by: str) -> None:
+        block = self.plan.trials[index].block
+        self.checklists_done[block] = {"block": block, "items": list(self.plan.checklist(block)), "by": by,
+                                       "at": datetime.now(UTC).isoformat(timespec="seconds")}
+        self.sink.annotate_session({"checklist_json": json.dumps(list(self.checklists_done.values()))})
+        self.message.emit(f"checklist of {block} ticked by {by} (saved in the file)")
 
     def _record_skips(self) -> None:
         self.sink.annotate_session({"skipped_json": json.dumps(self.model.skipped())})
