@@ -14,6 +14,7 @@ import pyqtgraph as pg
 from app.protocol.spec import TrialSpec
 from app.ui import theme
 from app.ui.live_buffer import RollingColumns
+from app.ui.plot_marks import EventMarks
 
 WINDOW_S = 10.0
 STEP = 8
@@ -68,11 +69,13 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 self.curves[field], self.labels[field], self._plot_of[field] = c, label, key
             legend.setVisible(len(curves) > 1)
             self.plots[key], self.legends[key] = p, legend
+        self.marks = EventMarks(list(self.plots.values()), WINDOW_S)
         self.configure(None)
 
     def configure(self, spec: TrialSpec | None) -> None:
         """Ranges and visible curves for a trial (position mode: no desired torque; torque: no desired angle)."""
         self.buffer.clear()
+        self.marks.clear()
         for c in self.curves.values():
             c.setData([], [])
         from app.core.params import DeviceParams, Gains
@@ -104,6 +107,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def add_rows(self, block: np.ndarray) -> None:
         self.buffer.extend(block)
+        self.marks.add_rows(block)
 
     def refresh(self) -> None:
         n = len(self.buffer)
@@ -113,6 +117,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         t = view[:, 0]
         x = self._x[:n]
         np.subtract(t, t[-1], out=x)
+        self.marks.place(float(t[-1]))
         for field, curve in self.curves.items():
             if curve.isVisible():
                 curve.setData(x, view[:, self.buffer.index[field]], connect="finite")
