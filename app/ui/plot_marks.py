@@ -65,7 +65,7 @@ class EventMarks:
         shown = [(t - t_now_s, label) for t, label in self.marks if t - t_now_s >= -self.window_s][-POOL:]
         self._shown = shown
         self.t_now_s = t_now_s
-        for k, lines in enumerate(self._lines):
+        for lines in self._lines:
             for j, line in enumerate(lines):
                 if j < len(shown):
                     x, label = shown[j]
