@@ -4,14 +4,20 @@ The protocol is checked as soon as it is chosen (its summary, or every problem a
 lists them); Start checks everything else (`session_setup.resolve`) and stays open, with the
 problem shown, until it passes. "Resume session…" picks a session file instead: participant,
 protocol, fit and seed then come from the file, and the session continues from the first trial
-whose latest recording is not completed (the `teleop run --resume` rule).
+whose run that counts is not completed (the `teleop run --resume` rule).
+
+Remembered: the data folder between sessions (QSettings `data_folder`, when no `--out` was given),
+and per participant in that folder the wrist side and the fit (`app.recording.participants`, filled
+in when the participant ID is entered, stored on Start). Screens are named by position and model.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 
+from PySide6.QtCore import QSettings
 from PySide6.QtGui import QFontDatabase, QGuiApplication
 from PySide6.QtWidgets import (
     QComboBox,
@@ -32,9 +38,17 @@ from PySide6.QtWidgets import (
 
 from app.core.params import Fit
 from app.protocol.loader import ProtocolError, describe_plan, load_plan
+from app.recording import participants
 from app.runtime.setup import BadInput, ResolvedSession, SessionSetup, resolve
+from app.ui.screens import screen_labels
 
 CHOOSE = "— choose —"
+DEFAULT_OUT = SessionSetup().out_dir
+
+
+def settings() -> QSettings:
+    """Where the GUI remembers the data folder between sessions (per user)."""
+    return QSettings(QSettings.Format.IniFormat, QSettings.Scope.UserScope, "wrist-teleop", "teleop-gui")
 
 
 def _with_browse(edit: QLineEdit, on_browse) -> QWidget:
@@ -62,7 +76,10 @@ class StartDialog(QDialog):
         self.protocol = QLineEdit(initial.protocol_path)
         self.protocol.setPlaceholderText("protocols/….yaml")
         self.protocol.editingFinished.connect(self.check_protocol)
-        self.out_dir = QLineEdit(os.path.abspath(os.path.expanduser(initial.out_dir or "sessions")))
+        out = initial.out_dir or DEFAULT_OUT
+        if out == DEFAULT_OUT:  # no --out given: the folder of the last session started here
+            out = str(settings().value("data_folder", out))
+        self.out_dir = QLineEdit(os.path.abspath(os.path.expanduser(out)))
         self.out_dir.setToolTip("the session file goes into this folder (an absolute path, so it does not "
                                 "depend on where teleop was started)")
         self.wrist_side = QComboBox()
@@ -81,9 +98,7 @@ class StartDialog(QDialog):
         self.height.setValue(fit.height_m if initial.height_m is None else initial.height_m)
         self.screen_choice = QComboBox()
         screens = QGuiApplication.screens()
-        for i, s in enumerate(screens):
-            g = s.geometry()
-            self.screen_choice.addItem(f"{i + 1}: {s.name() or 'screen'} {g.width()}×{g.height()}")
+        self.screen_choice.addItems(screen_labels(screens))
         self.screen_choice.setCurrentIndex(initial.screen if 0 <= initial.screen < len(screens)
                                            else len(screens) - 1)
 
@@ -91,6 +106,10 @@ class StartDialog(QDialog):
         form.addRow("Participant ID", self.participant)
         form.addRow("Protocol", _with_browse(self.protocol, self.browse_protocol))
         form.addRow("Data folder", _with_browse(self.out_dir, self.browse_out))
+        self.remembered = QLabel("")
+        self.remembered.setWordWrap(True)
+        self.remembered.setStyleSheet("color: #2e7d32;")
+        form.addRow("", self.remembered)
         form.addRow("Wrist (exoskeleton)", self.wrist_side)
         form.addRow("Fit: toe offset", self.toe_offset)
         form.addRow("Fit: overall height", self.height)
@@ -125,7 +144,11 @@ class StartDialog(QDialog):
         v.addWidget(self.summary, 1)
         v.addWidget(self.problems)
         v.addWidget(self.buttons)
+        self.participant.editingFinished.connect(self.recall_participant)
+        self.out_dir.editingFinished.connect(self.recall_participant)
         self.set_resume(self.resume_path)
+        if initial.participant and not self.resume_path:
+            self.recall_participant()
         if initial.protocol_path and not self.resume_path:
             self.check_protocol()
 
@@ -138,6 +161,21 @@ class StartDialog(QDialog):
             wrist_side=None if self.wrist_side.currentText() == CHOOSE else self.wrist_side.currentText(),
             toe_offset_deg=self.toe_offset.value(), height_m=self.height.value(),
             screen=self.screen_choice.currentIndex(), resume_path=self.resume_path)
+
+    def recall_participant(self) -> None:
+        """Fill in the wrist side and fit this participant had last time in this data folder."""
+        who = self.participant.text().strip()
+        if self.resume_path or not who:
+            return
+        r = participants.recall(self.out_dir.text().strip(), who)
+        if r is None:
+            self.remembered.setText("")
+            return
+        self.wrist_side.setCurrentText(r.wrist_side)
+        self.toe_offset.setValue(r.toe_offset_deg)
+        self.height.setValue(r.height_m)
+        self.remembered.setText(f"wrist side and fit of {who} as entered last time ({r.updated[:10]}, "
+                                f"{participants.FILE_NAME} in the data folder) — check them")
 
     def check_protocol(self) -> bool:
         path = self.protocol.text().strip()
@@ -227,4 +265,11 @@ class StartDialog(QDialog):
             self.problems.setText("choose the wrist the exoskeleton is on (right or left)")
             return
         self.resolved = resolved
+        folder = os.path.abspath(self.out_dir.text().strip() or DEFAULT_OUT)
+        settings().setValue("data_folder", folder)
+        if not self.resume_path:
+            with contextlib.suppress(OSError):  # remembering is a convenience: never stop a session for it
+                os.makedirs(folder, exist_ok=True)
+                participants.remember(folder, resolved.participant, self.wrist_side.currentText(),
+                                      self.toe_offset.value(), self.height.value())
         super().accept()

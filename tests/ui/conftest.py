@@ -29,6 +29,15 @@ def run_args(**over) -> argparse.Namespace:
     return argparse.Namespace(**base)
 
 
+@pytest.fixture(autouse=True)
+def gui_settings(tmp_path_factory):
+    """The GUI's remembered settings (QSettings: the data folder) in a fresh folder for each test, never
+    the user's own."""
+    from PySide6.QtCore import QSettings
+
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(tmp_path_factory.mktemp("qsettings")))
+
+
 @pytest.fixture
 def open_gui(qtbot, tmp_path):
     """`open_gui(speed=..., autostart=..., resume=..., link=...)` → a running `Gui` (in-process rig by
