@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -65,6 +66,7 @@ def instrument(meter: FrameMeter) -> None:
     import pyqtgraph as pg
 
     from app.ui.experimenter import ExperimenterWindow
+    from app.ui.live_plots import LivePlots
     from app.ui.participant import ParticipantWindow
     from app.ui.runner import SessionRunner
 
@@ -82,6 +84,7 @@ def instrument(meter: FrameMeter) -> None:
         setattr(cls, method, wrapper)
 
     timed(ExperimenterWindow, "_frame", "experimenter")
+    timed(LivePlots, "refresh", "experimenter plots")  # the frames that redraw the plots (30 fps)
     timed(ParticipantWindow, "refresh", "participant")
     timed(SessionRunner, "frame", "runner")
 
@@ -91,7 +94,12 @@ def instrument(meter: FrameMeter) -> None:
         t0 = clock()
         out = paint(self, ev)
         win = self.window()
-        meter.painted("participant" if isinstance(win, ParticipantWindow) else "experimenter", clock() - t0)
+        spent = clock() - t0
+        if isinstance(win, ParticipantWindow):
+            meter.painted("participant", spent)
+        else:
+            meter.painted("experimenter", spent)
+            meter.painted("experimenter plots", spent)
         return out
 
     pg.GraphicsView.paintEvent = paint_event
@@ -162,6 +170,8 @@ def floor(args) -> int:
     proc.start()
     proc.join()
     wall = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_SELF)
+    gui_cpu_pct = 100.0 * (ru1.ru_utime - ru0.ru_utime + ru1.ru_stime - ru0.ru_stime) / wall if wall > 0 else 0.0
     cpus = cpu_line(cpu0, wall)
     late = np.load(out)
     with open(out + ".txt") as f:
@@ -233,10 +243,13 @@ def main() -> int:
     gui.runner.finished.connect(lambda code: app.quit())  # noqa: ARG005
     t0 = time.monotonic()
     cpu0 = cpu_times()
+    ru0 = resource.getrusage(resource.RUSAGE_SELF)
     gui.runner.begin()
     if not gui.runner.closed:
         app.exec()
     wall = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_SELF)
+    gui_cpu_pct = 100.0 * (ru1.ru_utime - ru0.ru_utime + ru1.ru_stime - ru0.ru_stime) / wall if wall > 0 else 0.0
     cpus = cpu_line(cpu0, wall)
     trial_wall0 = float(link._link[TRIAL_WALL0]) if link._link is not None else 0.0  # noqa: SLF001
     gui.runner.finish()
@@ -260,13 +273,15 @@ def main() -> int:
     n_late = int(np.count_nonzero(late > 0.001))
     share = 100.0 * n_late / max(1, len(late))
     print(f"ticks > 1 ms late: {n_late} ({share:.4f} %)")
-    for name in ("experimenter", "participant", "runner"):
+    for name in ("experimenter", "experimenter plots", "participant", "runner"):
         frames = np.asarray(meter.frames.get(name, []))
         fps = len(frames) / wall if wall > 0 else 0.0
         what = "poll + record" if name == "runner" else "update + paint"
         print(f"{name} frame ({what}), {len(frames)} frames, {fps:.1f} fps: {ms_stats(frames)}")
         if name != "runner":
             print(f"  of which paint: {ms_stats(np.asarray(meter.paints.get(name, [])))}")
+    print(f"GUI process (windows, runner, recorder thread; not the control process): {gui_cpu_pct:.0f} % "
+          "of a core over the run")
     print(f"session file: {path}")
     print(f"trial time 0 at perf_counter {trial_wall0:.6f} s")
     return 0

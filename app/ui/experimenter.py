@@ -36,7 +36,9 @@ from app.ui.session_tree import SessionTree
 from app.ui.status_panel import StatusPanel
 
 STATUS_EVERY_FRAMES = 6
-"""The status texts change slowly: redraw them at 10 Hz, the plots every frame."""
+"""The status texts change slowly: redraw them at 10 Hz."""
+PLOTS_EVERY_FRAMES = 2
+"""The experimenter's plots at 30 fps (watching, not following: the participant's screen keeps 60)."""
 
 
 class ExperimenterWindow(QMainWindow):
@@ -368,8 +370,9 @@ class ExperimenterWindow(QMainWindow):
         self.refresh()
 
     def _frame(self) -> None:
-        self.plots.refresh()
         self._frames += 1
+        if self._frames % PLOTS_EVERY_FRAMES == 0 or not self.runner.live.running:
+            self.plots.refresh()
         if self._frames % STATUS_EVERY_FRAMES == 0 or not self.runner.live.running:
             self.status.update_from(self.runner.live)
 

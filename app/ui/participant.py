@@ -19,6 +19,7 @@ from app.protocol.spec import TrialSpec
 from app.ui import theme
 from app.ui.live_buffer import COL, CycleTrace
 from app.ui.live_status import fmt_mmss
+from app.ui.trace_segments import SegmentedTrace
 
 AXIS_LABELS = {"gait": "% gait cycle", "stance": "% stance", "time": "seconds"}
 TARGET_POINTS = 501
@@ -85,7 +86,9 @@ class ParticipantWindow(QWidget):
         self.target = p.plot(pen=theme.pen(theme.TARGET_COLOR, theme.PARTICIPANT_LINE_PX + 2))
         # the target changes once per trial (or window): drawn from a cached pixmap, half the frame cost
         self.target.curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-        self.actual = p.plot(pen=theme.pen(theme.ACTUAL_COLOR, theme.PARTICIPANT_LINE_PX), skipFiniteCheck=True)
+        actual_pen = theme.pen(theme.ACTUAL_COLOR, theme.PARTICIPANT_LINE_PX)
+        self.actual = p.plot(pen=actual_pen, skipFiniteCheck=True)
+        self.segments = SegmentedTrace(p, actual_pen, self.actual)  # only the newest piece is re-stroked
         self.head = p.plot(pen=None, symbol="o", symbolSize=34, symbolBrush=theme.ACTUAL_COLOR,
                            symbolPen=pg.mkPen(theme.PARTICIPANT_BG, width=3))
 
@@ -156,7 +159,7 @@ class ParticipantWindow(QWidget):
         self.plot.setYRange(lo, hi, padding=0.0)
         self.plot.setLabel("bottom", AXIS_LABELS[spec.x_axis], **self._label_style)
         self.target.setData(*target_curve(spec))
-        self.actual.setData([], [])
+        self.segments.clear()
         self.head.setData([], [])
         what = {"gait": "follow the line through each step", "stance": "follow the line while your foot is down",
                 "time": "follow the line"}[spec.x_axis]
@@ -182,6 +185,8 @@ class ParticipantWindow(QWidget):
                 self._window = window
                 self.target.setData(*target_curve(self.spec, window))
         x, y = self.trace.view()
-        self.actual.setData(x, y)
+        self.segments.show(x, y, self.trace.restarts)
         self.head.setData(x[-1:], y[-1:])
-        self.countdown.setText(f"trial ends in {fmt_mmss(self.spec.duration_s - self.t_s, up=True)}")
+        text = f"trial ends in {fmt_mmss(self.spec.duration_s - self.t_s, up=True)}"
+        if text != self.countdown.text():  # once a second, not every frame
+            self.countdown.setText(text)

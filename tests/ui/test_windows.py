@@ -109,7 +109,7 @@ def test_participant_sees_the_target_over_the_whole_axis_and_a_trace_restarting_
     assert (y0, y1) == pytest.approx(y_range(spec))
     w.add_rows(block_for(spec, np.arange(0, 2000) * 0.001))  # 1.67 strides
     w.refresh()
-    ax, ay = w.actual.getData()
+    ax, ay = w.segments.data()  # the trace on screen: frozen segments and the live tail
     assert ax[0] < 1.0 and ax[-1] == pytest.approx((1.999 / 1.2 * 100) % 100, abs=0.2), "restarted at 1.2 s"
     assert w.countdown.text() == "trial ends in 0:07"
     assert w.plot.vb.state["autoRange"] == [False, False], "fixed axes"
@@ -129,7 +129,7 @@ def test_time_axis_redraws_the_target_for_each_window(qtbot):
     assert w.target.getData()[0][-1] == 2.0
     w.add_rows(block_for(spec, np.arange(0, 2500) * 0.001))
     w.refresh()
-    ax, _ = w.actual.getData()
+    ax, _ = w.segments.data()
     assert ax[-1] == pytest.approx(0.499, abs=0.01) and ax[0] < 0.01
     tx, ty = w.target.getData()
     np.testing.assert_allclose(ty, [spec.trajectory.wrist_target_deg(2.0 + x) for x in tx])
