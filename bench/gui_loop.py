@@ -170,8 +170,6 @@ def floor(args) -> int:
     proc.start()
     proc.join()
     wall = time.monotonic() - t0
-    ru1 = resource.getrusage(resource.RUSAGE_SELF)
-    gui_cpu_pct = 100.0 * (ru1.ru_utime - ru0.ru_utime + ru1.ru_stime - ru0.ru_stime) / wall if wall > 0 else 0.0
     cpus = cpu_line(cpu0, wall)
     late = np.load(out)
     with open(out + ".txt") as f:
