@@ -1,10 +1,12 @@
 """Screenshots of both GUI windows during a trial, for the README and docs/.
 
     python tools/screenshots.py [--out docs/screenshots] [--trial position_walking/passive_walking] [--at-s 12]
+        [--before seated_sine/sine] [--speed 1]
 
 Runs the demo protocol on the simulated rig through the real control process (`--inprocess`: the
-in-process stand-in), offscreen so it works on a headless machine; starts the chosen trial, waits
-until it has run `--at-s` seconds, and saves `experimenter.png` and `participant.png` (1920×1080).
+in-process stand-in), offscreen so it works on a headless machine; runs the `--before` trial to its end
+(so the tree shows a finished trial with its numbers), starts the chosen trial, waits until it has run
+`--at-s` seconds, and saves `experimenter.png` and `participant.png` (1920×1080).
 The session file goes to a temporary folder.
 """
 
@@ -31,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--protocol", default=str(ROOT / "protocols" / "demo.yaml"))
     p.add_argument("--trial", default="position_walking/passive_walking", help="BLOCK/TRIAL to show")
     p.add_argument("--at-s", type=float, default=12.0, help="trial time of the screenshot (s)")
+    p.add_argument("--before", default="", help="BLOCK/TRIAL run to its end first (its numbers in the tree)")
     p.add_argument("--speed", type=float, default=1.0, help="1: real time, as in the lab (late ticks as there)")
     p.add_argument("--inprocess", action="store_true", help="the in-process stand-in, not the control process")
     args = p.parse_args(argv)
@@ -49,8 +52,9 @@ def main(argv: list[str] | None = None) -> int:
         session = resolve(SessionSetup(participant="P03", protocol_path=args.protocol, out_dir=tmp,
                                        speed=args.speed, seed=1))
         keys = [s.key for s in session.plan.trials]
-        if args.trial not in keys:
-            print(f"--trial {args.trial!r}: not in the protocol; one of {', '.join(keys)}", file=sys.stderr)
+        if args.trial not in keys or (args.before and args.before not in keys):
+            print(f"--trial {args.trial!r} / --before {args.before!r}: not in the protocol; one of "
+                  f"{', '.join(keys)}", file=sys.stderr)
             return 2
         # a screenshot, not a session: a generous heartbeat so a busy build machine cannot E-STOP it
         config = ControlConfig(seed=1, fit=session.fit, speed=args.speed, heartbeat_timeout_s=3.0)
@@ -60,11 +64,19 @@ def main(argv: list[str] | None = None) -> int:
         exp.resize(1920, 1080)
         part.resize(1920, 1080)
         runner.begin()
+        clock = QElapsedTimer()
+        clock.start()
+        if args.before:
+            first = keys.index(args.before)
+            runner.select(first)
+            runner.start_selected()
+            while (first not in runner.checks or runner.running or runner.counting is not None) \
+                    and clock.elapsed() < 600_000:
+                app.processEvents()
         runner.select(keys.index(args.trial))
         exp.notes.setPlainText("participant reports the wrist cuff is comfortable")
         runner.start_selected()
-        clock = QElapsedTimer()
-        clock.start()
+        clock.restart()
         while runner.live.t_s < args.at_s and clock.elapsed() < 120_000:
             app.processEvents()
         runner.frame()

@@ -52,7 +52,7 @@ class TrialCheck:
         parts.append(f"{self.late_ticks} late")
         parts.append(f"{self.safety_events} safety")
         line = " · ".join(parts)
-        return f"{line} — {self.note}" if self.note else line
+        return f"{self.note} — {line}" if self.note else line
 
 
 def check_trial(path: str, info: TrialInfo, thresholds: Thresholds | None = None) -> TrialCheck:

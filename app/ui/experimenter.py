@@ -112,7 +112,7 @@ class ExperimenterWindow(QMainWindow):
         split.setStretchFactor(0, 0)
         split.setStretchFactor(1, 1)
         split.setStretchFactor(2, 0)
-        split.setSizes([470, 900, 380])
+        split.setSizes([560, 820, 380])
 
         self.buttons: dict[str, QPushButton] = {}
         bar = QHBoxLayout()

@@ -87,6 +87,8 @@ class ParticipantWindow(QWidget):
         # the target changes once per trial (or window): drawn from a cached pixmap, half the frame cost
         self.target.curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         actual_pen = theme.pen(theme.ACTUAL_COLOR, theme.PARTICIPANT_LINE_PX)
+        actual_pen.setCapStyle(Qt.PenCapStyle.RoundCap)  # the segments' joints stay smooth
+        actual_pen.setJoinStyle(Qt.PenJoinStyle.RoundJoin)
         self.actual = p.plot(pen=actual_pen, skipFiniteCheck=True)
         self.segments = SegmentedTrace(p, actual_pen, self.actual)  # only the newest piece is re-stroked
         self.head = p.plot(pen=None, symbol="o", symbolSize=34, symbolBrush=theme.ACTUAL_COLOR,

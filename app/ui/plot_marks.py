@@ -33,7 +33,7 @@ class EventMarks:
             lines = []
             for _ in range(POOL):
                 line = pg.InfiniteLine(angle=90, movable=False,
-                                       label="" if k else None,
+                                       label=None if k else "",  # the text on the top plot only
                                        labelOpts={"position": 0.92, "color": "#e0e0e0", "anchors": [(0, 0), (0, 0)]})
                 line.hide()
                 p.addItem(line, ignoreBounds=True)

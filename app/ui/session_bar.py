@@ -70,6 +70,7 @@ class SessionBar(QWidget):
             self.free_bytes = diskspace.free_bytes(self.path)
         need = self._need() + diskspace.RESERVE_BYTES
         low = self.free_bytes < need
-        self.disk.setText(f"disk: {diskspace.mb(self.free_bytes)} free" + (
+        free = f"{self.free_bytes / 1e9:.1f} GB" if self.free_bytes >= 10e9 else diskspace.mb(self.free_bytes)
+        self.disk.setText(f"disk: {free} free" + (
             f" — LOW: the trials left need about {diskspace.mb(need)}" if low else ""))
         self.disk.setStyleSheet(LOW_STYLE if low else "")

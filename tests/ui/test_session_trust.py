@@ -121,8 +121,9 @@ def test_the_session_bar_shows_recording_while_a_trial_runs_and_the_free_disk(op
     bar = exp.session_bar
     assert bar.rec.text() == "○ file open"
     free = diskspace.free_bytes(r.recorder.path)
-    shown_mb = float(bar.disk.text().split("disk: ")[1].split(" MB")[0])
-    assert abs(shown_mb * 1e6 - free) < 50e6  # the same disk, read a moment apart
+    number, unit = bar.disk.text().split("disk: ")[1].split(" free")[0].split(" ")
+    shown = float(number) * {"MB": 1e6, "GB": 1e9}[unit]
+    assert abs(shown - free) < 0.2e9 if unit == "GB" else abs(shown - free) < 50e6  # the same disk, a moment apart
     active(qtbot, exp)
     press(exp, Qt.Key.Key_Space)
     qtbot.waitUntil(lambda: bar.rec.text() == "● REC", timeout=WAIT_MS)  # within the bar's 1 s tick
