@@ -75,8 +75,11 @@ def main(argv: list[str] | None = None) -> int:
                 app.processEvents()
         runner.select(keys.index(args.trial))
         exp.notes.setPlainText("participant reports the wrist cuff is comfortable")
+        shown = keys.index(args.trial)
         runner.start_selected()
         clock.restart()
+        while (runner.model.running != shown or runner.live.index != shown) and clock.elapsed() < 120_000:
+            app.processEvents()  # through the countdown: the live figures are the shown trial's from here
         while runner.live.t_s < args.at_s and clock.elapsed() < 120_000:
             app.processEvents()
         runner.frame()
