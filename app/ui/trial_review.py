@@ -50,6 +50,8 @@ class TrialReview:
             if c.runs and self.model.running != c.index:
                 t.history = [r.status for r in c.runs]
                 t.chosen = [r.chosen for r in c.runs]
+                if not t.notes and c.index not in self._notes_dirty:  # a resumed file's notes, to extend
+                    t.notes = c.runs[c.counting].notes
             changed = True
         if changed:
             self.changed.emit()
