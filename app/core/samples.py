@@ -17,9 +17,11 @@ class SensorSample:
     """What the rig measured in one tick."""
 
     t_s: float
-    """Backend time stamp of the sample."""
+    """The rig's time stamp of the sample, s: the real-time target's clock over a hardware link, the
+    simulated rig's own otherwise (recorded per row as `target_time_s`)."""
     counter: int
-    """Sample counter; a counter that stops advancing means a stale sensor stream."""
+    """The rig's tick counter of the sample (recorded per row as `target_tick`); a counter that stops
+    advancing means a stale sensor stream."""
     wrist_angle_deg: float
     """Wrist exoskeleton encoder, extension positive."""
     digit_angle_deg: Triple

@@ -79,6 +79,11 @@ COLUMNS: tuple[Column, ...] = (
            "(wrist_torque_response), the known torque the hanging mass applies, angle-compensated, as the "
            "torque the exoskeleton must supply (wrist_static_torque, extension +), the known torque applied "
            "at each digit (ankle_torque_accuracy); NaN otherwise"),
+    Column("target_tick", 1, "f8", "tick", "sensors.counter",
+           "the rig's tick counter of the sample (the real-time target's over UDP, the simulated rig's own "
+           "otherwise); a whole number, repeated on a tick that reused a stale sample"),
+    Column("target_time_s", 1, "f8", "s", "sensors.t_s",
+           "the rig's time stamp of the sample (the target's clock over UDP), to align with other recordings"),
 )
 """Every dataset of a trial, in row order."""
 

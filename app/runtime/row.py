@@ -28,4 +28,4 @@ def build_row(t_s: float, sensors: SensorSample, control: ControlOutput, command
             control.gait_phase_pct, control.stance_phase_pct, display_x,
             1.0 if control.heel_strike else 0.0, 1.0 if control.in_stance else 0.0,
             1.0 if control.ilc_on else 0.0, 1.0 if control.haptics_on else 0.0, 1.0 if control.safe else 0.0,
-            late_s, reference, measured)
+            late_s, reference, measured, float(sensors.counter), sensors.t_s)

@@ -89,9 +89,9 @@ class Emulator:
             if not chunk:
                 break
             *done, self._partial = (self._partial + chunk).split(b"\n")
-            for raw in done:
-                line = raw.decode() + "\n"
-                self.lines.append(line)
+            lines = [raw.decode() + "\n" for raw in done]
+            self.lines.extend(lines)  # all of them: a later wait may look for a line after this match
+            for line in lines:
                 if re.search(pattern, line):
                     return line
         raise AssertionError(f"no line matching {pattern!r}; got:\n{''.join(self.lines)}"

@@ -20,7 +20,7 @@ from app.recording.records import TrialAttrs
 from app.recording.schema import COLUMN_OFFSETS, COLUMNS
 
 ROOT = Path(__file__).resolve().parents[2]
-N_FLOATS = 30  # the float scalars but time_s and late_s: 28 before the five bools, 2 benchtop ones at the end
+N_FLOATS = 32  # the float scalars but time_s and late_s: 28 before the five bools, 4 after (benchtop, target clock)
 
 # The writer: a 1 kHz recording whose wall clock advances 1 ms per row (so blocks of 1000 rows, as in
 # real time) but runs as fast as it can, so most of its time is spent inside HDF5 writes and flushes.
@@ -40,7 +40,7 @@ while True:
     t = i * 0.001
     now[0] = t
     tw.append((t,) + tuple(t + k for k in range(1, 29))
-              + (i % 1000 == 0, i % 2 == 0, i % 3 == 0, i % 5 == 0, i % 7 == 0, i * 1e-6, t + 29, t + 30))
+              + (i % 1000 == 0, i % 2 == 0, i % 3 == 0, i % 5 == 0, i % 7 == 0, i * 1e-6, t + 29, t + 30, t + 31, t + 32))
     if i % 100 == 0:
         tw.event(t, "heel_strike", str(i))
     i += 1
@@ -133,7 +133,7 @@ def test_resume_after_kill_9_appends_a_new_group_and_cuts_the_crashed_one(tmp_pa
     tw = rec.begin_trial(TrialAttrs("walking", "passive", "testing", "position", True, "walking", "gait",
                                     "passive_walking.csv", 300.0, 210.0, 0))
     for i in range(1200):
-        tw.append((i * 0.001,) + (0.0,) * 28 + (False,) * 5 + (0.0, 0.0, 0.0))
+        tw.append((i * 0.001,) + (0.0,) * 28 + (False,) * 5 + (0.0,) * 5)
     tw.end("completed", "", 1.2, 0)
     rec.set_session_status("aborted")
     rec.close()

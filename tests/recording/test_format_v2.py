@@ -35,7 +35,7 @@ def rows(n: int) -> list[tuple[float, ...]]:
             r[COLUMN_OFFSETS["digit_torque_desired_nm"] + j] = nan
         for k, name in enumerate(("heel_strike", "in_stance", "ilc_on", "haptics_on", "safe")):
             r[COLUMN_OFFSETS[name]] = float(i % (k + 2) == 0) if name != "safe" else 0.0
-        r[-2] = r[-1] = nan
+        r[COLUMN_OFFSETS["benchtop_reference"]] = r[COLUMN_OFFSETS["benchtop_measured"]] = nan
         out.append(tuple(r))
     return out
 

@@ -108,7 +108,7 @@ def test_a_write_failing_with_enospc_is_redone_into_the_freed_reserve(tmp_path: 
                                         300.0, None, 0))
         fill_disk(disk, 150_000)
         rng = np.random.default_rng(1)
-        rows = [(i * 0.001, *rng.random(ROW_LEN - 9), *(i % 2 == 0,) * 5, 0.0, np.nan, np.nan)
+        rows = [(i * 0.001, *rng.random(ROW_LEN - 11), *(i % 2 == 0,) * 5, 0.0, np.nan, np.nan, float(i), i * 0.001)
                 for i in range(20000)]
         for row in rows:
             tw.append(row)

@@ -48,10 +48,11 @@ def attrs(trial: str = "passive", index: int = 0, x_axis: str = "gait", ilc: flo
 
 
 def row(i: int) -> tuple[float | bool, ...]:
-    """Scalar k of row i is i + k/100 (floats), bools encode i, late_s = i·1e-6, then the two benchtop floats."""
+    """Scalar k of row i is i + k/100 (floats), bools encode i, late_s = i·1e-6, then the two benchtop floats
+    and the target's tick and time."""
     floats = tuple(i + k / 100 for k in range(29))
     return (i * 0.001,) + floats[1:] + (i % 10 == 0, i % 2 == 0, i > 500, True, False, i * 1e-6,
-                                        i + 0.29, i + 0.30)
+                                        i + 0.29, i + 0.30, i + 0.31, i + 0.32)
 
 
 class Clock:
@@ -79,11 +80,11 @@ def fill(tw: TrialWriter, n: int, clock: Clock | None = None, dt_s: float = 0.00
 
 
 def test_row_fields_follow_the_documented_order() -> None:
-    assert ROW_LEN == len(ROW_FIELDS) == 37
+    assert ROW_LEN == len(ROW_FIELDS) == 39
     assert ROW_FIELDS[:4] == ("time_s", "wrist_angle_deg", "wrist_desired_deg", "wrist_torque_cmd_nm")
     assert ROW_FIELDS[8:11] == ("digit_angle_deg[0]", "digit_angle_deg[1]", "digit_angle_deg[2]")
-    assert ROW_FIELDS[-9:-2] == ("display_x", "heel_strike", "in_stance", "ilc_on", "haptics_on", "safe", "late_s")
-    assert ROW_FIELDS[-2:] == ("benchtop_reference", "benchtop_measured")
+    assert ROW_FIELDS[-11:-4] == ("display_x", "heel_strike", "in_stance", "ilc_on", "haptics_on", "safe", "late_s")
+    assert ROW_FIELDS[-4:] == ("benchtop_reference", "benchtop_measured", "target_tick", "target_time_s")
     assert sum(c.width for c in COLUMNS) == ROW_LEN
     doc = (Path(__file__).resolve().parents[2] / "docs" / "recording_format.md").read_text()
     for col in COLUMNS:  # every dataset is documented, with its shape
@@ -244,8 +245,8 @@ def test_misuse_gives_errors_that_say_what_to_do(tmp_path: Path) -> None:
     tw = rec.begin_trial(attrs())
     with pytest.raises(RecorderError, match="end it before beginning"):
         rec.begin_trial(attrs("active", 1))
-    tw.append((0.0,) * 36)
-    with pytest.raises(RecorderError, match="rows must hold 37 values"):
+    tw.append((0.0,) * 38)
+    with pytest.raises(RecorderError, match="rows must hold 39 values"):
         tw.flush()
     with pytest.raises(RecorderError, match="use one of completed, aborted, interrupted"):
         tw.end("done")

@@ -53,7 +53,7 @@ def test_sources_name_real_fields_and_every_input_field_is_recorded_or_known() -
         if where != "loop":
             assert name in names[where], f"{where}.{name}"
     # what a row deliberately leaves out (time stamps kept by the loop, the nested command, flags)
-    not_recorded = {("sensors", "t_s"), ("sensors", "counter"), ("control", "t_s"), ("control", "command"),
+    not_recorded = {("control", "t_s"), ("control", "command"),
                     ("control", "ramp"), ("command", "drives_enabled")}
     every = {(w, n) for w, ns in names.items() for n in ns}
     assert every - used == not_recorded
