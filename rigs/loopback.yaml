@@ -5,7 +5,8 @@
 rig: loopback
 description: the target emulator (teleop rig serve) on 127.0.0.1
 backend: udp
-arming: required
+arming: required             # before each trial: sensors checked, then the drives enabled
+zero: latest                 # apply the newest `teleop rig zero` file beside this one (none yet: none)
 
 link:
   target_address: 127.0.0.1

@@ -19,6 +19,10 @@ class Backend(ABC):
     participant follows it, a hardware backend ignores it (the GUI draws it).
     """
 
+    requires_arming: bool = False
+    """True for a rig whose file says `arming: required`: before each trial the runner reads it with the
+    drives disabled and checks the sensors (app/devices/arming.py) before any command enables them."""
+
     @abstractmethod
     def open(self) -> None: ...
 

@@ -1,4 +1,4 @@
-"""`teleop rig check | serve`: the rig file's commands (docs/hardware.md)."""
+"""`teleop rig check | serve | zero`: the rig file's commands (docs/hardware.md)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ EXIT_OK, EXIT_BAD_INPUT = 0, 2
 
 
 def add_rig_parser(sub: argparse._SubParsersAction) -> None:
-    rig = sub.add_parser("rig", help="rig files: check them, serve the target emulator")
+    rig = sub.add_parser("rig", help="rig files: check them, serve the target emulator, zero the sensors")
     rs = rig.add_subparsers(dest="rig_command", metavar="RIG_COMMAND")
     c = rs.add_parser("check", help="validate rig files; exit 2 with every problem listed")
     c.add_argument("rigs", nargs="+", metavar="RIG.yaml")
@@ -28,10 +28,19 @@ def add_rig_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--amp-fault-at", type=float, default=None, metavar="S", help="an amplifier fault at S s")
     s.add_argument("--gauge-offset-sd-v", type=float, default=0.0, metavar="V",
                    help="gauge zero offsets drawn anew at every start (SD, volts); off by default")
+    s.add_argument("--gauge-offset-v", type=float, default=0.0, metavar="V",
+                   help="a fixed gauge zero offset (volts, every gauge) that only a tare removes; 0 by default")
     s.add_argument("--seed", type=int, default=0, help="seed of the simulated rig, participant and faults")
     s.add_argument("--height-m", type=float, default=None, help="the fit the simulated rig is built with")
     s.add_argument("--toe-offset-deg", type=float, default=None)
     s.add_argument("--max-sessions", type=int, default=0, help="exit after N host sessions (0: never)")
+
+    z = rs.add_parser("zero", help="tare the gauges and record the digit encoder offsets at the zero pose, from "
+                                   "the live target, into a dated zero file beside the rig file")
+    z.add_argument("rig", metavar="RIG.yaml")
+    z.add_argument("--height-m", type=float, default=None, help="the fit's height (zero pose: ankle 0°; default 0.08)")
+    z.add_argument("--toe-offset-deg", type=float, default=None, help="the fit's toe offset (default 0)")
+    z.add_argument("--ticks", type=int, default=500, help="samples averaged (default 500: 0.5 s)")
 
 
 def rig_command(args: argparse.Namespace) -> int:
@@ -41,7 +50,17 @@ def rig_command(args: argparse.Namespace) -> int:
         from app.devices.udp.emulator import serve_main
 
         return serve_main(args)
-    print("teleop rig: give check or serve (teleop rig --help)", file=sys.stderr)
+    if args.rig_command == "zero":
+        from app.core.params import Fit
+        from app.devices.rig_zero import zero_main
+
+        if args.ticks < 2:
+            print("teleop rig zero: --ticks: at least 2", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        fit = Fit(toe_offset_deg=args.toe_offset_deg if args.toe_offset_deg is not None else 0.0,
+                  height_m=args.height_m if args.height_m is not None else 0.08)
+        return zero_main(args.rig, fit, args.ticks)
+    print("teleop rig: give check, serve or zero (teleop rig --help)", file=sys.stderr)
     return EXIT_BAD_INPUT
 
 

@@ -11,8 +11,9 @@ offset_deg`; a strain gauge `N·m = nm_per_v·(volts − offset_v)`; the wrist a
 v_per_nm·N·m + offset_v`, a drum drive `volts = v_per_deg·deg + offset_v`. Every analog output stays
 within ±`output_range_v` at the device's limits (checked here).
 
-A zero file (to be written by `teleop rig zero`, not built yet) (`<rig stem>.zero-YYYYMMDD-HHMMSS.yaml`, beside the rig
-file) overrides the gauge offsets and encoder offsets; the newest one is applied when `zero: latest`.
+A zero file (written by `teleop rig zero`, app/devices/rig_zero.py: `<rig stem>.zero-YYYYMMDD-HHMMSS.yaml`,
+beside the rig file) overrides the gauge offsets and digit encoder offsets; the newest one is applied
+when `zero: latest` (`load_rig(path, zero=False)` ignores it: the target emulator's true calibration).
 """
 
 from __future__ import annotations
@@ -67,9 +68,10 @@ def resolve_rig_path(name_or_path: str) -> Path:
     return RIGS_DIR / f"{name_or_path}.yaml"
 
 
-def load_rig(path: str | Path) -> Rig:
-    """Load and validate one rig file; raise `RigError` with every message if it is invalid."""
-    rig, messages = _compile(Path(path))
+def load_rig(path: str | Path, zero: bool = True) -> Rig:
+    """Load and validate one rig file; raise `RigError` with every message if it is invalid. `zero`:
+    apply the newest zero file when the rig file says `zero: latest`."""
+    rig, messages = _compile(Path(path), zero)
     if rig is None:
         raise RigError(messages)
     return rig
@@ -79,7 +81,7 @@ def check_rig(path: str | Path) -> list[str]:
     return _compile(Path(path))[1]
 
 
-def _compile(path: Path) -> tuple[Rig | None, list[str]]:
+def _compile(path: Path, apply_zero_file: bool = True) -> tuple[Rig | None, list[str]]:
     report = Report(str(path))
     try:
         text = read_text_file(path, PROTOCOL_MAX_BYTES, "a rig file (rigs/*.yaml)")
@@ -88,7 +90,7 @@ def _compile(path: Path) -> tuple[Rig | None, list[str]]:
         report.add(exc.line, "rig", f"{exc}{hint}")
         return None, report.messages
     try:
-        rig = _compile_text(text, path, report)
+        rig = _compile_text(text, path, report, apply_zero_file)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         report.add(mark.line + 1 if mark else 1, "syntax", f"YAML syntax error: {exc.problem}; check the "
@@ -102,7 +104,7 @@ def _compile(path: Path) -> tuple[Rig | None, list[str]]:
     return rig, []
 
 
-def _compile_text(text: str, path: Path, r: Report) -> Rig | None:
+def _compile_text(text: str, path: Path, r: Report, apply_zero_file: bool = True) -> Rig | None:
     tree, problems = parse_tree(text)
     for p in problems:
         r.add(p.line, p.path, p.text)
@@ -131,7 +133,7 @@ def _compile_text(text: str, path: Path, r: Report) -> Rig | None:
         return None
     rig = Rig(name=name, description=description or "", backend=backend, arming=arming, device=device,
               link=link, calibration=cal, path=str(path))
-    if zero == "latest":
+    if zero == "latest" and apply_zero_file:
         rig = apply_latest_zero(rig, r)
     return rig
 

@@ -185,13 +185,17 @@ def run_command(args: argparse.Namespace) -> int:
     sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
     from app.recording.recorder import RecorderError
 
+    from app.devices.arming import ArmingRefused
+
     wall0, cpu0 = time.monotonic(), time.process_time()
-    failed = ""
+    failed = refused = ""
     try:
         try:
             result = run_session(plan, indices, backend, fit, sink, clock, stop, participant, args.backend, seed)
         except RecorderError as err:  # the file could not take a write, even into the freed reserve
             failed = str(err)
+        except ArmingRefused as err:  # the pre-trial check failed: the drives were never enabled
+            refused = str(err)
         try:
             recorder.close()
         except RecorderError as err:
@@ -200,6 +204,10 @@ def run_command(args: argparse.Namespace) -> int:
         recorder.close()  # a no-op once closed
         for s, h in old.items():
             signal.signal(s, h)
+    if refused:
+        print(f"teleop run: {refused}", file=sys.stderr)
+        print(recorder.path)
+        return EXIT_BAD_INPUT
     if failed or recorder.disk_full:
         why = failed or f"{recorder.disk_full}; the trial was stopped (safe state) and marked interrupted"
         print(f"teleop run: {why}; {recorder.path} keeps every committed block; free space, then "

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from app.core.controller import Controller
 from app.core.params import Fit
 from app.core.vocabulary import TrialStatus, XAxis
+from app.devices.arming import pre_trial_check
 from app.devices.backend import Backend
 from app.devices.errors import RigFault
 from app.protocol.spec import TrialSpec
@@ -90,6 +91,8 @@ def _run_trial(index: int, spec: TrialSpec, backend: Backend, fit: Fit, sink: Su
     ctrl = Controller(device, gains, fit, mode=spec.mode)
     ctrl.set_haptics(spec.haptics)
     backend.set_condition(spec.posture, spec.mode)
+    if getattr(backend, "requires_arming", False):  # drives still disabled: ArmingRefused before anything moves
+        pre_trial_check(backend, device, spec.posture, getattr(getattr(backend, "rig", None), "name", ""))
     dt = device.dt_s
     n_planned = int(round(spec.duration_s / dt))
     ramp_out_at = max(0, n_planned - int(round(gains.ramp_s / dt)) - 1)

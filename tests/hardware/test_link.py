@@ -122,7 +122,11 @@ def test_estop_at_reaches_the_controller_in_the_same_tick_and_latches(tmp_path, 
     a = t["attrs"]
     assert a["status"] == "aborted" and "hardware E-STOP" in a["reason"]
     estop = [ts for ts, k, _ in t["events"] if k == "safety:estop"]
-    assert len(estop) == 1 and abs(estop[0] - 1.5) <= 0.003  # the tick whose sample carries the bit
+    with h5py.File(path, "r") as f:  # --estop-at is the target's time; the trial starts after the arming check
+        (g,) = f["trials"].values()
+        target_time_s = g["target_time_s"][:]
+    assert len(estop) == 1 and estop[0] == t["time_s"][-1]
+    assert abs(target_time_s[-1] - 1.5) <= 0.003  # the tick whose sample carries the bit
     first_safe = float(t["time_s"][np.argmax(t["safe"] > 0.5)])
     assert first_safe == estop[0]  # safe state in that same tick's command
     assert t["time_s"][-1] == estop[0]  # and the trial ended there

@@ -40,6 +40,7 @@ class UdpBackend(Backend):
     def __init__(self, rig: Rig, device: DeviceParams | None = None) -> None:
         self.rig = rig
         self.device = device or rig.device
+        self.requires_arming = rig.arming == "required"
         link = rig.link
         self.target = (link.target_address, link.target_port)
         self._deadline_s = link.sample_deadline_ms / 1000.0
@@ -328,6 +329,10 @@ class UdpBackend(Backend):
             sock.send(pkt)
 
     # --- figures ----------------------------------------------------------------------------
+    def reset_link_stats(self) -> None:
+        """Start the trial's link figures now (after the pre-trial check's ticks)."""
+        self._reset_stats(self._target_counters)
+
     def _reset_stats(self, target_counters: tuple[int, int, int]) -> None:
         self.lost = self.superseded = self.out_of_order = self.duplicate = self.corrupt = self.stale = 0
         self.rtt_hist = [0] * _RTT_BINS

@@ -61,8 +61,8 @@ class Faults:
 
 class TargetEmulator:
     def __init__(self, rig: Rig, *, port: int | None = None, lockstep: bool = False, faults: Faults = Faults(),  # noqa: B008
-                 seed: int = 0, fit: Fit | None = None, gauge_offset_sd_v: float = 0.0, max_sessions: int = 0,
-                 log=None) -> None:  # noqa: ANN001
+                 seed: int = 0, fit: Fit | None = None, gauge_offset_sd_v: float = 0.0, gauge_offset_v: float = 0.0,
+                 max_sessions: int = 0, log=None) -> None:  # noqa: ANN001
         from app.devices.factory import make_backend
 
         self.rig = rig
@@ -78,9 +78,9 @@ class TargetEmulator:
         self._rng = random.Random(f"faults-{seed}")
         offsets = random.Random()  # unseeded on purpose: a new zero at every start
         cal = rig.calibration
-        if gauge_offset_sd_v > 0:  # the gauges' zero drifts between starts: only a tare finds it
-            cal = replace(cal, strain_gauges=tuple(replace(g, offset_v=g.offset_v + offsets.gauss(0.0, gauge_offset_sd_v))
-                                                   for g in cal.strain_gauges))
+        if gauge_offset_sd_v > 0 or gauge_offset_v:  # the gauges' zero drifts: only a tare finds it
+            cal = replace(cal, strain_gauges=tuple(replace(g, offset_v=g.offset_v + gauge_offset_v + (
+                offsets.gauss(0.0, gauge_offset_sd_v) if gauge_offset_sd_v > 0 else 0.0)) for g in cal.strain_gauges))
         self.cal = cal
         """The emulated hardware's true calibration (what the rig file's describes, plus drift)."""
         self.sim = make_backend("sim", seed=seed, device=rig.device, fit=fit or Fit())
@@ -323,13 +323,14 @@ def serve_main(args: argparse.Namespace) -> int:
     from app.devices.rig_file import RigError, load_rig, resolve_rig_path
 
     try:
-        rig = load_rig(resolve_rig_path(args.rig))
+        rig = load_rig(resolve_rig_path(args.rig), zero=False)  # the hardware's truth: a host's zero must find it
         faults = Faults(drop=args.drop, delay_ms=args.delay_ms, jitter_ms=args.jitter_ms, duplicate=args.duplicate,
                         corrupt=args.corrupt, estop_at_s=args.estop_at, amp_fault_at_s=args.amp_fault_at)
         fit = Fit(toe_offset_deg=args.toe_offset_deg if args.toe_offset_deg is not None else 0.0,
                   height_m=args.height_m if args.height_m is not None else 0.08)
         emu = TargetEmulator(rig, port=args.port, lockstep=args.lockstep, faults=faults, seed=args.seed, fit=fit,
-                             gauge_offset_sd_v=args.gauge_offset_sd_v, max_sessions=args.max_sessions)
+                             gauge_offset_sd_v=args.gauge_offset_sd_v, gauge_offset_v=args.gauge_offset_v,
+                             max_sessions=args.max_sessions)
     except RigError as err:
         print("\n".join(err.messages), file=sys.stderr)
         return 2
