@@ -58,8 +58,10 @@ def build_parser() -> argparse.ArgumentParser:
     a = sub.add_parser("analyze", help="the paper's analysis of a session file", add_help=False)
     a.add_argument("rest", nargs=argparse.REMAINDER)
 
-    g = sub.add_parser("gui", help="the session GUI on the simulated rig")
+    g = sub.add_parser("gui", help="the session GUI on the simulated rig, or on a rig file's (--rig)")
     g.add_argument("--backend", default="sim", choices=("sim",))
+    g.add_argument("--rig", default=None, metavar="RIG.yaml",
+                   help="a rig file (rigs/*.yaml; `loopback` is rigs/loopback.yaml): its backend and device")
     g.add_argument("--protocol", default=None, metavar="FILE")
     g.add_argument("--participant", default=None, metavar="ID")
     g.add_argument("--out", default="sessions", metavar="DIR")
@@ -170,6 +172,8 @@ def _path_problem(args: argparse.Namespace) -> str | None:
         if args.resume:
             checks.append(input_file_problem("--resume ", args.resume, "a session file (.h5) of teleop run"))
     if args.command == "gui":
+        if args.rig and ("/" in args.rig or os.path.exists(args.rig)):
+            checks.append(input_file_problem("--rig ", args.rig, "a rig file (rigs/*.yaml)"))
         if args.protocol:
             checks.append(input_file_problem("--protocol ", args.protocol, "a protocol file (protocols/*.yaml)"))
         if args.resume:

@@ -10,7 +10,7 @@ start dialog shows them). `open_recorder` then creates (or reopens) the session 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 from app import __version__
@@ -78,6 +78,9 @@ class SessionSetup:
     """Index of the participant's screen in QGuiApplication.screens(); −1: the last one."""
     rig_device: DeviceParams | None = None
     """The rig file's device (physical constants and limits); None: the built-in one."""
+    rig_path: str = ""
+    """A rig file (`--rig`, the start dialog's Rig field): its backend and device replace `backend` and
+    `rig_device` when the setup is resolved; empty: `backend` with the built-in device."""
 
 
 @dataclass(frozen=True)
@@ -104,13 +107,30 @@ def setup_from_args(args: argparse.Namespace) -> SessionSetup:
     return SessionSetup(participant=args.participant or "", protocol_path=args.protocol or "",
                         out_dir=args.out, toe_offset_deg=args.toe_offset_deg, height_m=args.height_m,
                         wrist_side=args.wrist_side, resume_path=args.resume or "", backend=args.backend,
-                        seed=args.seed, speed=float(args.speed), screen=getattr(args, "screen", -1))
+                        seed=args.seed, speed=float(args.speed), screen=getattr(args, "screen", -1),
+                        rig_path=getattr(args, "rig", None) or "")
+
+
+def with_rig(setup: SessionSetup) -> SessionSetup:
+    """The setup with its rig file's backend and device (BadInput with every problem of the rig file)."""
+    from app.devices.rig_file import RIGS_DIR, RigError, load_rig, resolve_rig_path
+
+    path = resolve_rig_path(setup.rig_path)
+    if not path.exists() and path.parent.name == "rigs" and (RIGS_DIR / path.name).exists():
+        path = RIGS_DIR / path.name  # `rigs/sim.yaml` from another working directory: the shipped one
+    try:
+        rig = load_rig(path)
+    except RigError as err:
+        raise BadInput("rig: " + "; ".join(err.messages)) from None
+    return replace(setup, backend=rig.backend, rig_device=rig.device, rig_path=str(path))
 
 
 def resolve(setup: SessionSetup) -> ResolvedSession:
     """Check the setup without opening any file for writing. Raises BadInput saying what to fix."""
     from app.devices.factory import available_backends
 
+    if setup.rig_path:
+        setup = with_rig(setup)
     if setup.backend not in available_backends():
         raise BadInput(f"backend {setup.backend!r}: use one of {', '.join(available_backends())}")
     if not setup.speed > 0:

@@ -89,6 +89,8 @@ class ExperimenterWindow(QMainWindow):
 
         self.buttons: dict[str, QPushButton] = {}
         bar = QHBoxLayout()
+        self.button_bar = bar
+        """The row of buttons (app/ui/arming.py adds *Enable drives* to it)."""
         for name, text, tip in (("start", "▶ Start  [Space]", "start the selected trial (Space or Enter)"),
                                 ("abort", "■ Abort…  [A]", "abort the running trial; asks for the reason (A)"),
                                 ("skip", "Skip  [S]", "skip the selected trial (S)"),

@@ -4,6 +4,7 @@
     teleop gui --protocol protocols/demo.yaml --participant P03
     teleop gui --backend sim --autostart --speed 20 --protocol protocols/demo.yaml --participant P00
     teleop gui --resume sessions/P03_demo_20250101-101500.h5
+    teleop gui --rig rigs/loopback.yaml --protocol protocols/demo.yaml --participant P03   # a hardware rig
 
 The control loop runs in its own process (`app.runtime.control.client.ProcessControl`, docs/architecture.md);
 the GUI records its stream into the same session file `teleop run` writes. `--autostart` runs every
@@ -40,8 +41,8 @@ if TYPE_CHECKING:  # Qt is imported only when a window is built
 def make_link(session: ResolvedSession, kind: str = "auto") -> ControlLink:
     """The control process link (`process`), the in-process stand-in (`inprocess`), or `auto`: the
     process when `app.runtime.control.client` is available, else the stand-in (with a warning)."""
-    config = ControlConfig(backend=session.setup.backend, seed=session.seed, fit=session.fit,
-                           speed=session.setup.speed)
+    config = ControlConfig(backend=session.setup.backend, rig=session.setup.rig_path, seed=session.seed,
+                           fit=session.fit, speed=session.setup.speed)
     if kind in ("auto", "process"):
         try:
             from app.runtime.control.client import ProcessControl
@@ -98,6 +99,10 @@ def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = 
         status = link.start()
     except (RuntimeError, OSError, ValueError) as err:  # ControlProcessError is a RuntimeError
         raise BadInput(f"the control process did not start: {err}") from None
+    if status.rig_error:  # the rig file's target did not answer (or answered wrongly): nothing opened
+        link.send(Quit())
+        link.close()
+        raise BadInput(status.rig_error)
     try:
         recorder = open_recorder(session, status)
     except BadInput:
@@ -110,6 +115,9 @@ def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = 
     runner = SessionRunner(session, link, recorder, autostart=autostart, autostart_gap_ms=autostart_gap_ms,
                            countdown_s=countdown_s)
     exp = ExperimenterWindow(runner)
+    from app.ui.arming import attach_rig_controls
+
+    exp.rig_controls = attach_rig_controls(runner, exp, session.setup.rig_path, autostart=autostart)
     part = ParticipantWindow()
     runner.trial_started.connect(lambda i: part.show_trial(session.plan.trials[i]))
     runner.trial_ended.connect(lambda i, status, reason: part.show_waiting())  # noqa: ARG005

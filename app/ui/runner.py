@@ -26,6 +26,7 @@ from app.recording.recorder import SessionRecorder
 from app.recording.sink import RecorderSink
 from app.runtime.control.api import Abort, ControlLink, Quit, StartTrial
 from app.runtime.control.latch import EStopLatch
+from app.runtime.control.rig_link import ArmingFailed, LinkStats, LinkStatus
 from app.runtime.session import now_iso
 from app.runtime.setup import ResolvedSession
 from app.runtime.stream import Record, SessionEnd, SessionStart, TrialEnd
@@ -61,6 +62,8 @@ class SessionRunner(QObject, RunnerCommands):
     """The session file is closed; the exit code."""
     latch_changed = Signal(bool)
     """The E-STOP latch was set (True) or re-armed (False)."""
+    rig_record = Signal(object)
+    """A hardware rig's `LinkStatus` or `ArmingFailed` (app/runtime/control/rig_link.py; app/ui/arming.py)."""
 
     def __init__(self, session: ResolvedSession, link: ControlLink, recorder: SessionRecorder, *,
                  autostart: bool = False, fps: float = 60.0, autostart_gap_ms: int = 300,
@@ -75,7 +78,8 @@ class SessionRunner(QObject, RunnerCommands):
         self._countdown.go.connect(self._go)
         self._reasons: dict[int, str] = {}
         self.recorder = recorder
-        self.sink = RecorderThread(RecorderSink(recorder))
+        self._link_stats: dict[str, float] = {}
+        self.sink = RecorderThread(RecorderSink(recorder, self._trial_link_stats))
         self._write_failed = False
         self.model = SessionModel(self.plan, session.recorded, session.start_index)
         self.live = LiveTrial()
@@ -183,12 +187,26 @@ class SessionRunner(QObject, RunnerCommands):
             text += " — the trial is aborted"
         self.recording_failed.emit(text)
 
+    def _trial_link_stats(self) -> dict[str, float]:
+        """A hardware trial's link figures (trial attributes, as `teleop run` writes them); {} on sim."""
+        stats, self._link_stats = self._link_stats, {}
+        return stats
+
     def _rows(self, block: np.ndarray) -> None:
         self.sink.rows(block)
         self.live.on_rows(block)
         self.rows.emit(block)
 
     def _record(self, rec: Record) -> None:
+        if isinstance(rec, LinkStats):
+            self._link_stats = rec.stats  # the trial's link figures: with its TrialEnd, into the file
+            return
+        if isinstance(rec, LinkStatus | ArmingFailed):
+            self.rig_record.emit(rec)
+            if isinstance(rec, LinkStatus):
+                return
+            # the pre-trial check refused it: nothing moved, nothing was recorded; the trial ends aborted
+            rec = TrialEnd(rec.index, self.plan.trials[rec.index], "aborted", rec.reason, 0.0, 0, 0)
         if isinstance(rec, TrialEnd):
             note = self.sink.notes.get(rec.index, "")
             given = self._reasons.pop(rec.index, None)

@@ -37,6 +37,9 @@ from app.runtime.setup import BadInput, ResolvedSession, SessionSetup, resolve
 CHOOSE = "— choose —"
 
 
+DEFAULT_RIG = "rigs/sim.yaml"
+"""The start dialog's rig when none was given: the simulated rig."""
+
 def _with_browse(edit: QLineEdit, on_browse) -> QWidget:
     w = QWidget()
     h = QHBoxLayout(w)
@@ -91,6 +94,8 @@ class StartDialog(QDialog):
         form.addRow("Participant ID", self.participant)
         form.addRow("Protocol", _with_browse(self.protocol, self.browse_protocol))
         form.addRow("Data folder", _with_browse(self.out_dir, self.browse_out))
+        self.rig = QLineEdit(initial.rig_path or DEFAULT_RIG)  # the rig file: sim, or a hardware target's
+        form.addRow("Rig", _with_browse(self.rig, self.browse_rig))
         form.addRow("Wrist (exoskeleton)", self.wrist_side)
         form.addRow("Fit: toe offset", self.toe_offset)
         form.addRow("Fit: overall height", self.height)
@@ -137,7 +142,8 @@ class StartDialog(QDialog):
             out_dir=self.out_dir.text().strip() or "sessions",
             wrist_side=None if self.wrist_side.currentText() == CHOOSE else self.wrist_side.currentText(),
             toe_offset_deg=self.toe_offset.value(), height_m=self.height.value(),
-            screen=self.screen_choice.currentIndex(), resume_path=self.resume_path)
+            screen=self.screen_choice.currentIndex(), resume_path=self.resume_path,
+            rig_path=self.rig.text().strip() or DEFAULT_RIG)
 
     def check_protocol(self) -> bool:
         path = self.protocol.text().strip()
@@ -191,6 +197,12 @@ class StartDialog(QDialog):
         if path:
             self.protocol.setText(path)
             self.check_protocol()
+
+    def browse_rig(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Rig file", self.rig.text() or "rigs",
+                                              "Rig files (*.yaml *.yml);;All files (*)")
+        if path:
+            self.rig.setText(path)
 
     def browse_out(self) -> None:
         path = QFileDialog.getExistingDirectory(self, "Data folder", self.out_dir.text() or ".")

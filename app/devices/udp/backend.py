@@ -71,6 +71,7 @@ class UdpBackend(Backend):
         self.target_watchdog_ms = 0
         self.status = 0
         """The latest SENSOR's status bits."""
+        self.last_rtt_us = -1
         self._reset_stats((0, 0, 0))
 
     # --- connect ----------------------------------------------------------------------------
@@ -257,6 +258,7 @@ class UdpBackend(Backend):
         self.status = status
         self._target_counters = (missed, late, rxc)
         if rtt != wire.RTT_NONE:
+            self.last_rtt_us = rtt
             self.rtt_hist[min(rtt // _RTT_BIN_US, _RTT_BINS - 1)] += 1
             self.rtt_n += 1
             if rtt > self.rtt_max_us:
@@ -329,6 +331,16 @@ class UdpBackend(Backend):
             sock.send(pkt)
 
     # --- figures ----------------------------------------------------------------------------
+    def link_state(self) -> tuple[bool, float, int, bool, bool, str]:
+        """(up, latest round trip ms, sensor packets lost this trial, drives enabled, hardware E-stop,
+        detail): cheap, for the GUI's link panel (app/runtime/control/rig_link.py)."""
+        up = self._sock is not None and self._lost_at is None
+        where = f"target {self.target[0]}:{self.target[1]}"
+        detail = where if up else (self._lost_reason or f"not connected to the {where}")
+        rtt_ms = self.last_rtt_us / 1000.0 if self.last_rtt_us >= 0 else math.nan
+        return (up, rtt_ms, self.lost, bool(self.status & wire.ST_DRIVES_ENABLED), bool(self.status & wire.ST_ESTOP),
+                detail)
+
     def reset_link_stats(self) -> None:
         """Start the trial's link figures now (after the pre-trial check's ticks)."""
         self._reset_stats(self._target_counters)

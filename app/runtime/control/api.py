@@ -53,6 +53,8 @@ class ControlConfig:
     """What the control process needs to build its rig."""
 
     backend: str = "sim"
+    rig: str = ""
+    """A rig file (`--rig`): its backend, connected when the control process starts; empty: `backend`."""
     seed: int = 0
     fit: Fit = Fit()
     speed: float = 1.0
@@ -89,6 +91,10 @@ class ControlStatus:
     """`cpu N at SCHED_IDLE` (the loop's core is kept busy during trials) or `none: <reason>`."""
     hot_path: str = ""
     """Which build of the 1 kHz path the loop runs (`app.compiled.STATUS`), recorded in the file."""
+    rig: str = ""
+    """The rig the control process connected to (`name (backend, arming …)`); empty without a rig file."""
+    rig_error: str = ""
+    """Why the rig could not be built or connected (the GUI then refuses to open the session)."""
 
 
 class ControlLink(ABC):

@@ -41,13 +41,10 @@ use_fresh_build()  # an entry point (the spawned process imports this module fir
 import dataclasses
 import math
 import os
-import pickle
 import signal
-import struct
 import sys
 import time
 import traceback
-from collections import deque
 
 import app.compiled
 from app.core.params import DeviceParams
@@ -62,71 +59,22 @@ from app.runtime.control.realtime import (
     TickTrace,
     apply_realtime_priority,
 )
+from app.runtime.control import records_out
+from app.runtime.control.records_out import MAX_MESSAGE_BYTES, RecordOut, encode  # noqa: F401 - re-exported
+from app.runtime.control.rig_link import ArmingFailed, LinkStats, build_backend, link_status
 from app.runtime.control.ring import TelemetryRing
 from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart, trial_start
 from app.runtime.trial import StopRequest, run_trial
+from app.devices.arming import ArmingRefused
 
 # slots of the shared float64 link block (multiprocessing RawArray)
 GUI_BEAT, CTRL_BEAT, CMD_SENT, REC_SENT, STATE, TRIAL_WALL0 = range(6)
+assert REC_SENT == records_out.REC_SENT
 LINK_SLOTS = 8
 IDLE, RUNNING, EXITING = 1.0, 2.0, 3.0
 CHECK_EVERY_TICKS = 10
 """Heartbeats are stamped and checked every this many ticks (10 ms at real time)."""
-MAX_MESSAGE_BYTES = 4000
-"""Below PIPE_BUF (4096 on Linux) so a non-blocking write is all-or-nothing."""
 EXIT_OK, EXIT_ERROR, EXIT_GUI_LOST = 0, 1, 3
-
-
-def encode(item: object) -> bytes:
-    """One framed message, wire-compatible with `multiprocessing.Connection.recv`."""
-    payload = pickle.dumps(item, protocol=pickle.HIGHEST_PROTOCOL)
-    return struct.pack("!i", len(payload)) + payload
-
-
-class RecordOut:
-    """The loop's side of the records pipe: never blocks, never writes half a message."""
-
-    def __init__(self, fd: int, ring: TelemetryRing, link) -> None:
-        os.set_blocking(fd, False)
-        self._fd = fd
-        self._ring = ring
-        self._link = link
-        self.backlog: deque[bytes] = deque()
-        self.dropped = 0
-
-    def send(self, stamp: int, item: object) -> None:
-        msg = encode((stamp, item))
-        if len(msg) > MAX_MESSAGE_BYTES:
-            msg = encode((stamp, _shrunk(item)))
-        self._link[REC_SENT] += 1
-        if self.backlog or not self._write(msg):
-            self.backlog.append(msg)
-
-    def flush(self) -> bool:
-        """Write what the backlog holds; True when it is empty."""
-        backlog = self.backlog
-        while backlog:
-            if not self._write(backlog[0]):
-                return False
-            backlog.popleft()
-        return True
-
-    def _write(self, msg: bytes) -> bool:
-        try:
-            os.write(self._fd, msg)
-            return True
-        except BlockingIOError:
-            return False
-        except OSError:  # nobody can read any more: nothing to deliver to
-            self.dropped += 1
-            return True
-
-
-def _shrunk(item: object) -> object:
-    """A too-large record, cut down to fit one atomic message (long Safety details)."""
-    if isinstance(item, Safety):
-        return dataclasses.replace(item, detail=item.detail[:1000] + " …")
-    raise ValueError(f"record {type(item).__name__} is too large for the records pipe")
 
 
 class LinkSink:
@@ -136,6 +84,8 @@ class LinkSink:
         self.ring = ring
         self.out = out
         self.trial_started = False
+        self.link_stats = None
+        """A hardware backend's `link_stats` (its figures go out just before each TrialEnd)."""
 
     def rows_for(self, start: TrialStart) -> RowWriter:
         return self.ring.push
@@ -143,6 +93,8 @@ class LinkSink:
     def record(self, rec: Record) -> None:
         if isinstance(rec, TrialStart):
             self.trial_started = True
+        if isinstance(rec, TrialEnd) and self.link_stats is not None:
+            self.out.send(self.ring.pushed, LinkStats(rec.index, self.link_stats()))
         if isinstance(rec, TrialStart | TrialEnd):
             rec = dataclasses.replace(rec, spec=None)
         self.out.send(self.ring.pushed, rec)
@@ -170,6 +122,7 @@ class ControlProcess:
         self.keeper: CoreKeeper | None = None
         self._index = -1
         self._dt = 0.001
+        self._checks = 0
         speed = config.speed
         if math.isinf(speed):
             self.rt = VirtualClock()
@@ -199,8 +152,17 @@ class ControlProcess:
             else:
                 keeper = "none: the loop has no real-time priority and pinned core"
         self.link[CTRL_BEAT] = time.monotonic()
+        rig, rig_error = "", ""
+        if cfg.rig:  # a rig file: its backend built and connected (handshake) before any trial
+            try:
+                self.backend, rig = build_backend(cfg, self.device)
+            except Exception as exc:  # noqa: BLE001 - reported to the GUI, which refuses to start
+                rig_error = str(exc)
+            self._hardware_paced()
         self.out.send(0, ControlStatus(pr.scheduler, os.getpid(), affinity=pr.affinity, clock=self.rt.name,
-                                       core_keeper=keeper, hot_path=app.compiled.STATUS[1]))
+                                       core_keeper=keeper, hot_path=app.compiled.STATUS[1], rig=rig,
+                                       rig_error=rig_error))
+        self._link_status()
         self.link[STATE] = IDLE
         try:
             while not self.quit:
@@ -279,13 +241,15 @@ class ControlProcess:
             self.rt.trace = TickTrace(int(round(cmd.spec.duration_s / dt)) + 10_000)
         try:
             if self.backend is None:
-                self.backend = make_backend(self.config, self.device or cmd.spec.device)
-                self.backend.open()
+                self.backend = build_backend(self.config, self.device or cmd.spec.device)[0]
+                self._hardware_paced()
             self.link[STATE] = RUNNING
             if self.keeper is not None:
                 self.keeper.resume()
             run_trial(cmd.index, cmd.spec, self.backend, self.config.fit, self.sink, self.clock, self.stop,
                       late_trips_watchdog=self.config.backend != "sim")
+        except ArmingRefused as exc:  # the pre-trial check failed: nothing moved, no trial; the GUI says why
+            self.sink.record(ArmingFailed(cmd.index, str(exc)))
         except Exception as exc:  # the loop crashed: report, hold, exit (a broken loop drives no rig)
             traceback.print_exc()
             detail = f"control process error: {type(exc).__name__}: {exc}"
@@ -302,6 +266,7 @@ class ControlProcess:
                 self.keeper.pause()
             self.stop = None
             self.link[STATE] = IDLE
+            self._link_status()
             if trace_dir and getattr(self.rt, "trace", None) is not None:
                 save_trace(self.rt.trace, os.path.join(trace_dir, f"tick_trace_{cmd.index}.npz"))
                 self.rt.trace = None
@@ -327,11 +292,30 @@ class ControlProcess:
                 self.sink.record(Safety(self._index, t_s, "command_ignored",
                                         f"StartTrial {cmd.index} ignored: trial {self._index} is running"))
 
+    def _hardware_paced(self) -> None:
+        """A hardware target paces the loop (`read` blocks for its packet): no second clock on top."""
+        stats = getattr(self.backend, "link_stats", None)
+        self.sink.link_stats = stats
+        if stats is not None and not isinstance(self.rt, VirtualClock):
+            self.rt = VirtualClock()
+            self.clock = _LoopClock(self)
+
+    def _link_status(self) -> None:
+        """The hardware link's state (up, round trip, losses, drives, E-stop) to the GUI, if there is one."""
+        status = link_status(self.backend, self._index)
+        if status is not None:
+            self.sink.record(status)
+
     def check_gui(self) -> None:
-        """Every CHECK_EVERY_TICKS ticks: stamp our heartbeat, look for a dead or hung GUI."""
+        """Every CHECK_EVERY_TICKS ticks: stamp our heartbeat, look for a dead or hung GUI; every 100 ms
+        the link's state."""
         now = time.monotonic()
         link = self.link
         link[CTRL_BEAT] = now
+        self._checks += 1
+        if self._checks >= 10:
+            self._checks = 0
+            self._link_status()
         if self.out.backlog:
             self.out.flush()
         why = None
@@ -372,13 +356,6 @@ class _LoopClock:
             self._k = 0
             proc.check_gui()
         return late
-
-
-def make_backend(config: ControlConfig, device: DeviceParams):
-    """The rig named by `config.backend` (app.devices.factory)."""
-    from app.devices.factory import make_backend as make
-
-    return make(config.backend, seed=config.seed, device=device, fit=config.fit)
 
 
 def control_main(config: ControlConfig, device: DeviceParams | None, commands, records, ring_name: str,
