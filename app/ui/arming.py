@@ -1,6 +1,7 @@
 """The *Enable drives* step and the link panel of a hardware rig (`arming: required`, docs/hardware.md §6).
 
-`attach_rig_controls(runner, window, rig_path)` adds, for a rig file whose `arming` is `required`:
+`attach_rig_controls(runner, window, status)` adds, for a rig (as the control process reports it,
+`ControlStatus.rig*`) whose `arming` is `required`:
 
 * an **Enable drives  [Ctrl+D]** button (and the Ctrl+D shortcut). The session opens *latched*: no
   trial starts until the experimenter enables the drives. Each trial then runs the pre-trial check
@@ -22,6 +23,7 @@ from PySide6.QtCore import QObject, Qt
 from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import QMessageBox, QPushButton
 
+from app.runtime.control.api import ControlStatus
 from app.runtime.control.rig_link import ArmingFailed, LinkStatus
 from app.ui import theme
 from app.ui.link_panel import LinkPanel
@@ -117,14 +119,10 @@ class RigControls(QObject):
             self.button.setEnabled(r.latched and r.link_ok and not r.closed)
 
 
-def attach_rig_controls(runner, window, rig_path: str, autostart: bool = False) -> RigControls | None:  # noqa: ANN001
-    """The rig's controls on the experimenter's window, or None for a rig that needs none."""
-    if not rig_path:
+def attach_rig_controls(runner, window, status: ControlStatus, autostart: bool = False) -> RigControls | None:  # noqa: ANN001
+    """The rig's controls on the experimenter's window (from what the control process built), or None
+    for a rig that needs none."""
+    required = status.rig_arming == "required"
+    if not status.rig or not (required or status.rig_link):
         return None
-    from app.devices.rig_file import load_rig
-
-    rig = load_rig(rig_path)
-    has_link = rig.backend != "sim"
-    if rig.arming != "required" and not has_link:
-        return None
-    return RigControls(runner, window, rig.name, rig.arming == "required", has_link, autostart)
+    return RigControls(runner, window, status.rig, required, status.rig_link, autostart)

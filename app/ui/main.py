@@ -117,7 +117,7 @@ def build_gui(session: ResolvedSession, link: ControlLink, *, autostart: bool = 
     exp = ExperimenterWindow(runner)
     from app.ui.arming import attach_rig_controls
 
-    exp.rig_controls = attach_rig_controls(runner, exp, session.setup.rig_path, autostart=autostart)
+    exp.rig_controls = attach_rig_controls(runner, exp, status, autostart=autostart)
     part = ParticipantWindow()
     runner.trial_started.connect(lambda i: part.show_trial(session.plan.trials[i]))
     runner.trial_ended.connect(lambda i, status, reason: part.show_waiting())  # noqa: ARG005

@@ -92,7 +92,11 @@ class ControlStatus:
     hot_path: str = ""
     """Which build of the 1 kHz path the loop runs (`app.compiled.STATUS`), recorded in the file."""
     rig: str = ""
-    """The rig the control process connected to (`name (backend, arming …)`); empty without a rig file."""
+    """The rig file's rig the control process built (its name); empty without a rig file."""
+    rig_arming: str = ""
+    """Its `arming` (`required`: the GUI's *Enable drives* step)."""
+    rig_link: bool = False
+    """Whether it has a hardware link (the GUI's link panel)."""
     rig_error: str = ""
     """Why the rig could not be built or connected (the GUI then refuses to open the session)."""
 

@@ -152,16 +152,16 @@ class ControlProcess:
             else:
                 keeper = "none: the loop has no real-time priority and pinned core"
         self.link[CTRL_BEAT] = time.monotonic()
-        rig, rig_error = "", ""
+        rig, rig_error = ("", "", False), ""
         if cfg.rig:  # a rig file: its backend built and connected (handshake) before any trial
             try:
-                self.backend, rig = build_backend(cfg, self.device)
+                self.backend, *rig = build_backend(cfg, self.device)
             except Exception as exc:  # noqa: BLE001 - reported to the GUI, which refuses to start
                 rig_error = str(exc)
             self._hardware_paced()
         self.out.send(0, ControlStatus(pr.scheduler, os.getpid(), affinity=pr.affinity, clock=self.rt.name,
-                                       core_keeper=keeper, hot_path=app.compiled.STATUS[1], rig=rig,
-                                       rig_error=rig_error))
+                                       core_keeper=keeper, hot_path=app.compiled.STATUS[1], rig=rig[0],
+                                       rig_arming=rig[1], rig_link=rig[2], rig_error=rig_error))
         self._link_status()
         self.link[STATE] = IDLE
         try:

@@ -53,7 +53,8 @@ class ArmingFailed:
 
 
 def build_backend(config: ControlConfig, device: DeviceParams | None):  # noqa: ANN201 - a Backend
-    """(the opened backend, a one-line description of the rig); raises with a message that says what to fix."""
+    """(the opened backend, the rig's name, its arming, whether it has a hardware link); raises with a
+    message that says what to fix."""
     from app.devices.factory import make_backend
 
     rig = None
@@ -70,8 +71,9 @@ def build_backend(config: ControlConfig, device: DeviceParams | None):  # noqa: 
     if connect is not None:
         connect()  # HandshakeError: the message names the target and what to fix
     backend.open()
-    what = f"{rig.name} ({rig.backend}, arming {rig.arming})" if rig else config.backend
-    return backend, what
+    if rig is None:
+        return backend, "", "", False
+    return backend, rig.name, rig.arming, hasattr(backend, "link_state")
 
 
 def link_status(backend, index: int) -> LinkStatus | None:  # noqa: ANN001
