@@ -2,7 +2,8 @@
 
 Ctrl+C / SIGTERM during a trial ramps to the safe state, marks the trial `aborted` with the reason and
 closes the file cleanly (exit 130). `--resume FILE` continues the same file from the first trial whose
-latest recording is not `completed`; an interrupted trial is re-run from its start.
+latest recording is not `completed`; an interrupted trial is re-run from its start. A rig whose
+pre-trial check refuses a trial (`arming: required`, app/devices/arming.py) exits 2 with what to fix.
 """
 
 from __future__ import annotations

@@ -6,7 +6,9 @@ simulated rig applies the known loads) → read sensors → controller step (mod
 switched by the trial's timeline) → the participant display's target → write the rig command → one
 telemetry row (`app/runtime/row.py`, in the order of `app/recording/schema.py`) and any records.
 The soft ramp out starts `ramp_s` before the planned end, so a completed trial holds exactly
-`duration_s · 1000` ticks.
+`duration_s · 1000` ticks. Before the first tick a rig that needs arming (`Backend.requires_arming`)
+is read with its drives disabled and checked (app/devices/arming.py): `ArmingRefused` then stops the
+trial before its TrialStart, with nothing moved and nothing recorded.
 """
 
 from __future__ import annotations
