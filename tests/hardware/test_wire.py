@@ -133,3 +133,15 @@ def test_the_docs_c_structs_compile_with_the_documented_offsets(tmp_path):
     src.write_text("#include <stddef.h>\n" + block + asserts + "\nint main(void) { return 0; }\n")
     out = subprocess.run([cc, "-std=c11", "-fsyntax-only", str(src)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
+
+
+def test_the_emulators_sensor_encoder_gives_the_same_bytes_as_encode_sensor() -> None:
+    s = wire.Sensor(7, 6, 123456, 0b101, 123.456, -42, (1, -2, 3), (400, -500, 600), 170, (0.25, -0.5, 1.75),
+                    float("nan"), 1, 2, 3)
+    enc = wire.SensorEncoder()
+    first = enc.encode(s.seq, s.ack, s.tick, s.status, s.time_s, s.wrist_counts, s.digit_counts, s.drum_counts,
+                       s.last_rtt_us, s.gauge_v, s.aux_v, s.cmd_missed, s.cmd_late, s.rx_corrupt)
+    assert first == wire.encode_sensor(s)
+    again = enc.encode(8, 6, 123457, 0, 0.0, 0, (0, 0, 0), (0, 0, 0), 0, (0.0, 0.0, 0.0), 0.0, 0, 0, 0)
+    assert first == wire.encode_sensor(s) and again != first  # each packet its own bytes (the outbox keeps them)
+    assert wire.decode(again).seq == 8

@@ -91,6 +91,7 @@ class TargetEmulator:
         self.sock.setblocking(False)
         self.address = self.sock.getsockname()
         self._buf = bytearray(2048)
+        self._encoder = wire.SensorEncoder()
         self._t_sent = 0.0
         self._stop = threading.Event()
         self.sessions = 0
@@ -250,9 +251,9 @@ class TargetEmulator:
         wc, dc, mc, gv = self.cal.sensor_raw(s.wrist_angle_deg, s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg)
         aux = self.sim.benchtop_measured()
         self.seq += 1
-        data = wire.encode_sensor(wire.Sensor(
+        data = self._encoder.encode(
             self.seq, self.cmd_seq, self.tick & 0xFFFFFFFF, self._status(), t, wc, dc, mc, self.last_rtt_us, gv,
-            self.cal.aux.raw(aux) if aux == aux else math.nan, self.cmd_missed, self.cmd_late, self.rx_corrupt))
+            self.cal.aux.raw(aux) if aux == aux else math.nan, self.cmd_missed, self.cmd_late, self.rx_corrupt)
         self._answered = False
         self.last_rtt_us = wire.RTT_NONE
         self._t_sent = time.perf_counter()

@@ -183,6 +183,24 @@ def encode_sensor(s: Sensor) -> bytes:
                               s.cmd_missed, s.cmd_late, s.rx_corrupt))
 
 
+class SensorEncoder:
+    """Encodes SENSOR packets into one reused buffer (the target emulator's hot path: one pack, one CRC)."""
+
+    def __init__(self) -> None:
+        self.buf = bytearray(SIZES[SENSOR])
+        self._body = memoryview(self.buf)[:_SENSOR.size]
+
+    def encode(self, seq: int, ack: int, tick: int, status: int, time_s: float, wrist_counts: int,
+               digit_counts: tuple[int, int, int], drum_counts: tuple[int, int, int], last_rtt_us: int,
+               gauge_v: tuple[float, float, float], aux_v: float, cmd_missed: int, cmd_late: int,
+               rx_corrupt: int) -> bytes:
+        buf, d, m, g = self.buf, digit_counts, drum_counts, gauge_v
+        _SENSOR.pack_into(buf, 0, MAGIC, VERSION, SENSOR, seq, ack, tick, status, time_s, wrist_counts, d[0], d[1],
+                          d[2], m[0], m[1], m[2], last_rtt_us, g[0], g[1], g[2], aux_v, cmd_missed, cmd_late, rx_corrupt)
+        _CRC.pack_into(buf, _SENSOR.size, zlib.crc32(self._body))
+        return bytes(buf)  # a copy: a delayed packet waits in the emulator's outbox
+
+
 class CommandEncoder:
     """Encodes COMMAND packets into one reused buffer (the host's hot path: one pack, one CRC)."""
 
