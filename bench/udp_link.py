@@ -1,6 +1,6 @@
 """The hardware link on loopback: 60 s free-running against the target emulator (`teleop rig serve`).
 
-    python bench/udp_link.py [--seconds 60] [--rig rigs/loopback.yaml] [--lockstep-day2]
+    python bench/udp_link.py [--seconds 60] [--rig rigs/loopback.yaml] [--lockstep-day2 [--only BLOCK[/TRIAL]]]
 
 The emulator runs in its own process at 1 kHz; this process runs the trial loop (a seated sine in
 position control) with the control process's real-time settings (SCHED_FIFO and a pinned core where
@@ -9,7 +9,8 @@ allowed: `apply_realtime_priority`; the result is printed). Reported: the target
 arrived within the tick (1 − cmd_missed/ticks). Goal (issue 11): ≥ 99.99 % in time, p99.9 ≤ 0.5 ms.
 
 `--lockstep-day2` instead times `teleop run protocols/day2_position_control.yaml` against a lockstep
-emulator (the goal: ≥ 10× real time).
+emulator (the goal: ≥ 10× real time); `--only` times one block or trial of it (as `teleop run --only`),
+and the CPU seconds of each side are printed too (per tick: what a quiet machine would take).
 """
 
 from __future__ import annotations
@@ -98,20 +99,39 @@ def plan_fit():
 
 def lockstep_day2(args: argparse.Namespace) -> None:
     proc, rig_path = start_emulator(Path(args.rig), "--lockstep")
+    day2 = ROOT / "protocols" / "day2_position_control.yaml"
     try:
         out = tempfile.mkdtemp()
-        t0 = time.perf_counter()
-        rc = subprocess.call([sys.executable, "-m", "app", "run", str(ROOT / "protocols" / "day2_position_control.yaml"),
-                              "--rig", str(rig_path), "--out", out, "--quiet"], cwd=ROOT)
+        load0 = os.getloadavg()[0]
+        t0, c0 = time.perf_counter(), os.times()
+        rc = subprocess.call([sys.executable, "-m", "app", "run", str(day2), "--rig", str(rig_path), "--out", out,
+                              "--quiet", *(["--only", args.only] if args.only else [])], cwd=ROOT)
         wall = time.perf_counter() - t0
+        host_cpu = (os.times().children_user - c0.children_user) + (os.times().children_system - c0.children_system)
+        emu_cpu = _cpu_s(proc.pid)
         from app.protocol.loader import load_plan
+        from app.runtime.session import select_trials
 
-        sim_s = sum(t.duration_s for t in load_plan(ROOT / "protocols" / "day2_position_control.yaml").trials)
-        print(f"udp_link --lockstep-day2: exit {rc}; {sim_s:.0f} simulated s in {wall:.1f} s wall = "
-              f"{sim_s / wall:.1f}x real time (goal >= 10x; load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+        plan = load_plan(day2)
+        sim_s = sum(plan.trials[i].duration_s for i in select_trials(plan, args.only))
+        ticks = sim_s * 1000
+        print(f"udp_link --lockstep-day2{' --only ' + args.only if args.only else ''}: exit {rc}; {sim_s:.0f} "
+              f"simulated s in {wall:.1f} s wall = {sim_s / wall:.1f}x real time (goal >= 10x; load "
+              f"{load0:.1f}→{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores); CPU host {host_cpu:.1f} s "
+              f"({1e6 * host_cpu / ticks:.0f} µs/tick), emulator {emu_cpu:.1f} s ({1e6 * emu_cpu / ticks:.0f} µs/tick); "
+              f"hot path {__import__('app.compiled').compiled.STATUS[1]}")
     finally:
         proc.terminate()
         proc.wait(10)
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a running process (Linux /proc), NaN elsewhere."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return float("nan")
 
 
 def main() -> None:
@@ -119,6 +139,7 @@ def main() -> None:
     p.add_argument("--seconds", type=float, default=60.0)
     p.add_argument("--rig", default=str(ROOT / "rigs" / "loopback.yaml"))
     p.add_argument("--lockstep-day2", action="store_true")
+    p.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="with --lockstep-day2: one block or trial")
     args = p.parse_args()
     lockstep_day2(args) if args.lockstep_day2 else free_run(args)
 

@@ -184,9 +184,8 @@ def run_command(args: argparse.Namespace) -> int:
     from app.recording.sink import RecorderSink
 
     sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
-    from app.recording.recorder import RecorderError
-
     from app.devices.arming import ArmingRefused
+    from app.recording.recorder import RecorderError
 
     wall0, cpu0 = time.monotonic(), time.process_time()
     failed = refused = ""

@@ -270,7 +270,9 @@ class SessionRunner(QObject, RunnerCommands):
         """Start the selected trial after the countdown; False if nothing can start now."""
         if self.closed or not self.link_ok or not self.can_start:
             if self.latched and not self.closed:
-                self.message.emit("E-STOP latched: re-arm (Ctrl+E) before starting a trial")
+                why = self.link.estop_reason
+                self.message.emit(f"{why}: no trial starts" if why.startswith("drives not enabled") else
+                                  "E-STOP latched: re-arm (Ctrl+E) before starting a trial")
             return False
         i = self.model.selected
         assert i is not None

@@ -113,3 +113,31 @@ def test_a_pressed_hardware_estop_refuses_arming_with_that_reason(tmp_path, emul
     assert rc == 2, err
     assert "drives not enabled: hardware E-STOP pressed" in err
     assert not any("drives enabled" in line for line in emu.lines)
+
+
+def test_after_a_lost_link_the_next_trial_reconnects_or_refuses_with_the_reason(tmp_path, emulator):
+    from app.core.samples import RigCommand
+    from app.devices.arming import ArmingRefused, pre_trial_check
+    from app.devices.errors import LinkLost
+    from app.devices.udp.backend import UdpBackend
+
+    first = emulator("--lockstep", "--seed", "14")
+    rig = load_rig(first.rig)
+    b = UdpBackend(rig)
+    b.open()
+    try:
+        b.set_condition("seated", "position")
+        pre_trial_check(b, rig.device, "seated", rig.name)
+        first.kill()
+        with pytest.raises(LinkLost):
+            for _ in range(10_000):  # the link timeout (lockstep: 250 ms) ends it
+                b.write(RigCommand(0.0, b.read().motor_angle_deg, True))
+        with pytest.raises(ArmingRefused, match="no answer from the target.*the drives stay disabled"):
+            b.set_condition("seated", "position")  # nobody there: refused, nothing enabled
+        second = emulator("--lockstep", "--seed", "15", "--port", str(first.port))
+        b.set_condition("seated", "position")  # a new handshake with the target that came back
+        samples = pre_trial_check(b, rig.device, "seated", rig.name)
+        assert samples[-1].counter > samples[0].counter
+        second.wait_for(r"session 1: host .* connected", 5.0)
+    finally:
+        b.close()

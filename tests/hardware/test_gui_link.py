@@ -79,6 +79,7 @@ def test_ctrl_d_enables_the_drives_then_space_starts_over_udp(tmp_path, emulator
     qtbot.waitUntil(lambda: "link UP" in controls.panel.text(), timeout=WAIT_MS)  # the handshake at open
     press(exp, Qt.Key.Key_Space)  # not yet enabled: nothing starts
     assert r.model.running is None and not exp.buttons["start"].isEnabled()
+    assert "drives not enabled yet" in exp.statusBar().currentMessage()
     assert exp.estop_banner.isVisible() and "Enable drives" in exp.estop_banner.text()
     press(exp, Qt.Key.Key_D, Qt.KeyboardModifier.ControlModifier)
     assert not r.latched and not controls.button.isEnabled() and exp.buttons["start"].isEnabled()
@@ -143,7 +144,7 @@ def test_gui_autostart_on_the_loopback_rig_keeps_the_recording_contract(tmp_path
             assert a["link_packets_lost"] == 0 and a["link_packets_corrupt"] == 0
             _same_clock_as_the_target(g["target_tick"][:], g["target_time_s"][:], a)
         walk = trials[1]
-        assert 8 <= int(walk["heel_strike"][:].sum())
+        assert int(walk["heel_strike"][:].sum()) >= 8
         kinds = [k.decode() if isinstance(k, bytes) else str(k) for k in walk["events"]["kind"][:]]
         assert "ilc_on" in kinds and walk["ilc_on"][-1] and not walk["ilc_on"][0]
         assert walk["haptics_on"][:].any() and trials[2]["haptics_on"][:].any() and not trials[0]["haptics_on"][:].any()

@@ -22,6 +22,7 @@ import time
 
 from app.core.params import DeviceParams
 from app.core.samples import RigCommand, SensorSample
+from app.devices.arming import ArmingRefused
 from app.devices.backend import POSTURES, Backend
 from app.devices.errors import AmplifierFault, HandshakeError, HardwareEstop, LinkLost, TargetWatchdog
 from app.devices.rig_file import Rig
@@ -177,7 +178,13 @@ class UdpBackend(Backend):
             raise ValueError(f"UdpBackend.set_condition: posture must be one of {POSTURES}, got {posture!r}")
         self._posture = posture.encode("ascii")[:wire.CONDITION_BYTES]
         self._mode = mode.encode("ascii")[:wire.CONDITION_BYTES]
-        if self._sock is None:
+        if self._lost_at is not None:  # the link was lost in an earlier trial: a new session (handshake)
+            self.close()
+            try:
+                self.connect()
+            except HandshakeError as err:
+                raise ArmingRefused(f"{err}; the drives stay disabled") from None
+        elif self._sock is None:
             self.connect()
         self._pending = self._drain()
         self._reset_stats(self._target_counters)

@@ -49,7 +49,9 @@ import traceback
 import app.compiled
 from app.core.params import DeviceParams
 from app.core.vocabulary import TrialStatus
+from app.devices.arming import ArmingRefused
 from app.runtime.clock import VirtualClock
+from app.runtime.control import records_out
 from app.runtime.control.api import Abort, ControlConfig, ControlStatus, EStop, Quit, StartTrial
 from app.runtime.control.lifeline import GUI_DEATH_SIGNAL, arm_parent_death_signal, save_trace
 from app.runtime.control.realtime import (
@@ -59,13 +61,11 @@ from app.runtime.control.realtime import (
     TickTrace,
     apply_realtime_priority,
 )
-from app.runtime.control import records_out
 from app.runtime.control.records_out import MAX_MESSAGE_BYTES, RecordOut, encode  # noqa: F401 - re-exported
 from app.runtime.control.rig_link import ArmingFailed, LinkStats, build_backend, link_status
 from app.runtime.control.ring import TelemetryRing
 from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart, trial_start
 from app.runtime.trial import StopRequest, run_trial
-from app.devices.arming import ArmingRefused
 
 # slots of the shared float64 link block (multiprocessing RawArray)
 GUI_BEAT, CTRL_BEAT, CMD_SENT, REC_SENT, STATE, TRIAL_WALL0 = range(6)
