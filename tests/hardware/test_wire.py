@@ -145,3 +145,28 @@ def test_the_emulators_sensor_encoder_gives_the_same_bytes_as_encode_sensor() ->
     again = enc.encode(8, 6, 123457, 0, 0.0, 0, (0, 0, 0), (0, 0, 0), 0, (0.0, 0.0, 0.0), 0.0, 0, 0, 0)
     assert first == wire.encode_sensor(s) and again != first  # each packet its own bytes (the outbox keeps them)
     assert wire.decode(again).seq == 8
+
+
+def test_the_emulators_command_decoder_equals_decode_when_the_condition_texts_change() -> None:
+    dec = wire.CommandDecoder()
+    for posture, mode in (("walking", "position"), ("walking", "position"), ("seated", "torque"), ("", "")):
+        c = wire.Command(5, 4, 3, 0.25, (0.5, -0.5, 1.5), 2.0, float("nan"), posture, mode)
+        data = wire.encode_command(c)
+        assert wire.peek_type(data) == wire.COMMAND
+        got, want = dec.decode(data), wire.decode(data)
+        assert repr(got) == repr(want) and (got.posture, got.mode) == (posture, mode)
+
+
+def test_the_emulators_bound_sensor_raw_gives_the_calibrations_counts_and_volts_to_the_bit() -> None:
+    from app.devices.rig_file import load_rig
+    from app.devices.udp.emulator import sensor_raw_function
+
+    cal = load_rig(Path(__file__).resolve().parents[2] / "rigs" / "loopback.yaml", zero=False).calibration
+    fast = sensor_raw_function(cal)
+    rng = random.Random(7)
+    for _ in range(2000):
+        args = (rng.uniform(-80, 80), tuple(rng.uniform(-5, 90) for _ in range(3)),
+                tuple(rng.uniform(-40, 150) for _ in range(3)), tuple(rng.uniform(-3000, 3000) for _ in range(3)))
+        assert fast(*args) == cal.sensor_raw(*args)
+    edge = (0.09, (0.09, 0.27, -0.09), (0.0, 0.0, 0.0), (0.02197265625, 0.0, -0.02197265625))  # x.5 counts
+    assert fast(*edge) == cal.sensor_raw(*edge)

@@ -28,6 +28,7 @@ import socket
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from app.core.params import Fit
@@ -83,6 +84,7 @@ class TargetEmulator:
                 offsets.gauss(0.0, gauge_offset_sd_v) if gauge_offset_sd_v > 0 else 0.0)) for g in cal.strain_gauges))
         self.cal = cal
         """The emulated hardware's true calibration (what the rig file's describes, plus drift)."""
+        self._sensor_raw = sensor_raw_function(cal)
         self.sim = make_backend("sim", seed=seed, device=rig.device, fit=fit or Fit())
         self.sim.open()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -92,6 +94,7 @@ class TargetEmulator:
         self.address = self.sock.getsockname()
         self._buf = bytearray(2048)
         self._encoder = wire.SensorEncoder()
+        self._decoder = wire.CommandDecoder()
         self._t_sent = 0.0
         self._stop = threading.Event()
         self.sessions = 0
@@ -188,7 +191,7 @@ class TargetEmulator:
 
     def _datagram(self, data: memoryview, addr, now: float) -> None:  # noqa: ANN001
         try:
-            pkt = wire.decode(data)
+            pkt = self._decoder.decode(data) if wire.peek_type(data) == wire.COMMAND else wire.decode(data)
         except wire.PeerVersion as exc:
             if exc.kind == wire.HELLO:
                 self._event(f"HELLO from {addr[0]}:{addr[1]} in wire protocol v{exc.version}: refused (v{wire.VERSION})")
@@ -248,7 +251,7 @@ class TargetEmulator:
             self.amp_fault = True
             self._set_drives(False, "amplifier fault")
         s = self.sim.read()
-        wc, dc, mc, gv = self.cal.sensor_raw(s.wrist_angle_deg, s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg)
+        wc, dc, mc, gv = self._sensor_raw(s.wrist_angle_deg, s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg)
         aux = self.sim.benchtop_measured()
         self.seq += 1
         data = self._encoder.encode(
@@ -314,6 +317,30 @@ class TargetEmulator:
             wrist_nm, drums = 0.0, self._drum_hold
         sim.write(RigCommand(wrist_nm, drums, self.drives_enabled))
         self.tick += 1
+
+
+def sensor_raw_function(cal) -> Callable:  # noqa: ANN001 - a Calibration
+    """`cal.sensor_raw` with every channel's constants bound once (the emulator's hot path; the same
+    arithmetic as `Encoder.raw` and `Gauge.raw`, so the same counts and volts to the bit)."""
+    w, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2) = (cal.wrist_encoder, cal.digit_encoders, cal.drum_encoders,
+                                                   cal.strain_gauges)
+    ws, wo = w.sign * w.deg_per_count, w.offset_deg
+    ds0, ds1, ds2 = (e.sign * e.deg_per_count for e in (d0, d1, d2))
+    do0, do1, do2 = d0.offset_deg, d1.offset_deg, d2.offset_deg
+    ms0, ms1, ms2 = (e.sign * e.deg_per_count for e in (m0, m1, m2))
+    mo0, mo1, mo2 = m0.offset_deg, m1.offset_deg, m2.offset_deg
+    gk0, gk1, gk2, go0, go1, go2 = g0.nm_per_v, g1.nm_per_v, g2.nm_per_v, g0.offset_v, g1.offset_v, g2.offset_v
+    floor = math.floor
+
+    def raw(wrist_deg: float, digit_deg: tuple, torque_nm: tuple, drum_deg: tuple):  # noqa: ANN202
+        return (floor((wrist_deg - wo) / ws + 0.5),
+                (floor((digit_deg[0] - do0) / ds0 + 0.5), floor((digit_deg[1] - do1) / ds1 + 0.5),
+                 floor((digit_deg[2] - do2) / ds2 + 0.5)),
+                (floor((drum_deg[0] - mo0) / ms0 + 0.5), floor((drum_deg[1] - mo1) / ms1 + 0.5),
+                 floor((drum_deg[2] - mo2) / ms2 + 0.5)),
+                (torque_nm[0] / gk0 + go0, torque_nm[1] / gk1 + go1, torque_nm[2] / gk2 + go2))
+
+    return raw
 
 
 def _print(line: str) -> None:

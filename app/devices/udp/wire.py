@@ -217,6 +217,24 @@ class CommandEncoder:
         return buf
 
 
+class CommandDecoder:
+    """Decodes checked COMMAND packets (the target emulator's hot path): the posture and mode texts are
+    decoded only when their bytes change."""
+
+    def __init__(self) -> None:
+        self._raw: tuple[bytes, bytes] = (b"", b"")
+        self._texts: tuple[str, str] = ("", "")
+
+    def decode(self, data: bytes | bytearray | memoryview) -> Command:
+        """The COMMAND in `data` (call `peek_type` first: it checks length, magic, version and CRC)."""
+        f = _COMMAND.unpack_from(data, 0)
+        raw = (f[13], f[14])
+        if raw != self._raw:
+            self._raw, self._texts = raw, (_text(f[13]), _text(f[14]))
+        posture, mode = self._texts
+        return Command(f[3], f[4], f[5], f[7], (f[8], f[9], f[10]), f[11], f[12], posture, mode)
+
+
 def encode_command(c: Command) -> bytes:
     return bytes(CommandEncoder().encode(c.seq, c.ack, c.flags, c.wrist_v, c.drum_v, c.display_target_deg,
                                          c.benchtop_reference, _fixed(c.posture, CONDITION_BYTES),
