@@ -181,6 +181,8 @@ class TargetEmulator:
                 except OSError:
                     return
                 self._datagram(memoryview(buf)[:n], addr, time.perf_counter())
+                if stop_on_command and self.cmd_seq != seq0:
+                    return  # lockstep: the tick's command is in; what else queued waits (one syscall less)
             if stop_on_command and self.cmd_seq != seq0:
                 return
             now = time.perf_counter()
