@@ -93,7 +93,7 @@ def pre_trial_check(backend: Backend, device: DeviceParams, posture: str, rig_na
     except RigFault as fault:
         raise ArmingRefused(f"{who}: drives not enabled: {fault.reason}; clear the cause, then start again") from None
     reset = getattr(backend, "reset_link_stats", None)
-    if reset is not None:  # the check's ticks are not the trial's: its link figures start now
+    if reset is not None:  # the check's ticks are not the trial's: its link figures (and arming) start now
         reset()
     problems = check_samples(samples, device, posture)
     if problems:

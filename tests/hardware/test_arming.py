@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from pathlib import Path
 
 import h5py
@@ -17,6 +18,7 @@ from app.core.params import DeviceParams
 from app.core.samples import SensorSample
 from app.devices.arming import GAUGE_ZERO_TOL_NM, check_samples
 from app.devices.rig_file import load_rig
+from app.devices.udp import wire
 
 from .link_helpers import LOOPBACK, Emulator, seated, write
 
@@ -139,5 +141,33 @@ def test_after_a_lost_link_the_next_trial_reconnects_or_refuses_with_the_reason(
         samples = pre_trial_check(b, rig.device, "seated", rig.name)
         assert samples[-1].counter > samples[0].counter
         second.wait_for(r"session 1: host .* connected", 5.0)
+    finally:
+        b.close()
+
+
+def test_a_watchdog_trip_between_the_check_and_the_first_tick_is_cleared_by_the_trials_arming(tmp_path, emulator):
+    """Between the check and the trial's first tick the session file opens the trial group; a
+    free-running target's watchdog (50 ms) may trip meanwhile. Before, the check had used up the
+    arming (its commands had cleared the latches), so the trial's first sample raised TargetWatchdog:
+    `teleop run` exited 3 with the drives never enabled (seen under load in test_link's host-killed test)."""
+    from app.core.samples import RigCommand
+    from app.devices.arming import pre_trial_check
+    from app.devices.udp.backend import UdpBackend
+
+    emu = emulator("--seed", "16")  # free-running at 1 kHz
+    rig = load_rig(emu.rig)
+    b = UdpBackend(rig)
+    b.open()
+    try:
+        b.set_condition("seated", "position")
+        pre_trial_check(b, rig.device, "seated", rig.name)
+        deadline = time.monotonic() + 5.0
+        while not b.status & wire.ST_WATCHDOG:  # no commands: the target's watchdog trips
+            assert time.monotonic() < deadline, "the target's watchdog did not trip"
+            b.read()
+        for _ in range(200):  # the trial's ticks: no TargetWatchdog, the drives get enabled
+            s = b.read()
+            b.write(RigCommand(0.0, s.motor_angle_deg, True))
+        emu.wait_for(r"drives enabled \(armed by the host\)", 5.0)
     finally:
         b.close()

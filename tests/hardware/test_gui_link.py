@@ -14,6 +14,7 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QApplication
 
+from app.cli import main
 from app.runtime.setup import SessionSetup, resolve
 from app.ui.main import build_gui, gui_command, make_link
 from tests.ui.helpers import press
@@ -149,4 +150,11 @@ def test_gui_autostart_on_the_loopback_rig_keeps_the_recording_contract(tmp_path
         assert "ilc_on" in kinds and walk["ilc_on"][-1] and not walk["ilc_on"][0]
         assert walk["haptics_on"][:].any() and trials[2]["haptics_on"][:].any() and not trials[0]["haptics_on"][:].any()
         err = walk["ankle_angle_deg"][:] - walk["ankle_desired_deg"][:]
-        assert float(np.sqrt(np.nanmean(err ** 2))) < 5.0
+        rms_udp = float(np.sqrt(np.nanmean(err ** 2)))
+    # the same protocol headless on the sim rig, same seed: the reference the tracking must match
+    assert main(["run", str(proto), "--backend", "sim", "--seed", "3", "--out", str(tmp_path / "sim"), "--quiet"]) == 0
+    with h5py.File(capsys.readouterr().out.strip().splitlines()[-1], "r") as f:
+        walk = f["trials"][sorted(f["trials"])[1]]
+        err = walk["ankle_angle_deg"][:] - walk["ankle_desired_deg"][:]
+        rms_sim = float(np.sqrt(np.nanmean(err ** 2)))
+    assert abs(rms_udp - rms_sim) < 0.25 * rms_sim + 0.1, (rms_udp, rms_sim)

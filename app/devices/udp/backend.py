@@ -152,7 +152,9 @@ class UdpBackend(Backend):
         self.target_flags, self.target_watchdog_ms, self.status = ack.target_flags, ack.watchdog_ms, ack.status
         if ack.target_flags & wire.TF_LOCKSTEP:  # not real time: either side may be descheduled a while
             self._timeout_s = max(self._timeout_s, LOCKSTEP_LINK_TIMEOUT_S)
-            self._deadline_s = min(4 * self._deadline_s, self._timeout_s / 2)
+            # it moves only when commanded: a "late" sample is this machine's load, not the target's, and
+            # answering it anyway makes the emulator skip a tick; wait longer before reusing the last
+            self._deadline_s = min(10 * self._deadline_s, self._timeout_s / 2)
         self._sock = sock
         self._rx_seq = 0
         now = time.perf_counter()
@@ -349,8 +351,12 @@ class UdpBackend(Backend):
                 detail)
 
     def reset_link_stats(self) -> None:
-        """Start the trial's link figures now (after the pre-trial check's ticks)."""
+        """After the pre-trial check: start the trial's link figures now, and have the trial's first
+        commands clear the target's latches again (between the check and the trial's first tick the
+        session file opens the trial; a free-running target's watchdog may trip meanwhile)."""
         self._reset_stats(self._target_counters)
+        self._arm_seq = self._tx_seq + 1
+        self._clearing = True
 
     def _reset_stats(self, target_counters: tuple[int, int, int]) -> None:
         self.lost = self.superseded = self.out_of_order = self.duplicate = self.corrupt = self.stale = 0
