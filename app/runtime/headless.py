@@ -2,7 +2,8 @@
 
 Ctrl+C / SIGTERM during a trial ramps to the safe state, marks the trial `aborted` with the reason and
 closes the file cleanly (exit 130). `--resume FILE` continues the same file from the first trial whose
-latest recording is not `completed`; an interrupted trial is re-run from its start.
+latest recording is not `completed`; an interrupted trial is re-run from its start. A rig whose
+pre-trial check refuses a trial (`arming: required`, app/devices/arming.py) exits 2 with what to fix.
 """
 
 from __future__ import annotations
@@ -198,15 +199,18 @@ def run_command(args: argparse.Namespace) -> int:
     from app.recording.sink import RecorderSink
 
     sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
+    from app.devices.arming import ArmingRefused
     from app.recording.recorder import RecorderError
 
     wall0, cpu0 = time.monotonic(), time.process_time()
-    failed = ""
+    failed = refused = ""
     try:
         try:
             result = run_session(plan, indices, backend, fit, sink, clock, stop, participant, args.backend, seed)
         except RecorderError as err:  # the file could not take a write, even into the freed reserve
             failed = str(err)
+        except ArmingRefused as err:  # the pre-trial check failed: the drives were never enabled
+            refused = str(err)
         try:
             recorder.close()
         except RecorderError as err:
@@ -221,6 +225,10 @@ def run_command(args: argparse.Namespace) -> int:
             print(f"teleop run: {not_saved}", file=sys.stderr)
         for s, h in old.items():
             signal.signal(s, h)
+    if refused:
+        print(f"teleop run: {refused}", file=sys.stderr)
+        print(recorder.path)
+        return EXIT_BAD_INPUT
     if failed or recorder.disk_full:
         why = failed or f"{recorder.disk_full}; the trial was stopped (safe state) and marked interrupted"
         print(f"teleop run: {why}; {recorder.path} keeps every committed block; free space, then "

@@ -51,6 +51,9 @@ def settings() -> QSettings:
     return QSettings(QSettings.Format.IniFormat, QSettings.Scope.UserScope, "wrist-teleop", "teleop-gui")
 
 
+DEFAULT_RIG = "rigs/sim.yaml"
+"""The start dialog's rig when none was given: the simulated rig."""
+
 def _with_browse(edit: QLineEdit, on_browse) -> QWidget:
     w = QWidget()
     h = QHBoxLayout(w)
@@ -106,6 +109,8 @@ class StartDialog(QDialog):
         form.addRow("Participant ID", self.participant)
         form.addRow("Protocol", _with_browse(self.protocol, self.browse_protocol))
         form.addRow("Data folder", _with_browse(self.out_dir, self.browse_out))
+        self.rig = QLineEdit(initial.rig_path or DEFAULT_RIG)  # the rig file: sim, or a hardware target's
+        form.addRow("Rig", _with_browse(self.rig, self.browse_rig))
         self.remembered = QLabel("")
         self.remembered.setWordWrap(True)
         self.remembered.setStyleSheet("color: #2e7d32;")
@@ -160,7 +165,8 @@ class StartDialog(QDialog):
             out_dir=self.out_dir.text().strip() or "sessions",
             wrist_side=None if self.wrist_side.currentText() == CHOOSE else self.wrist_side.currentText(),
             toe_offset_deg=self.toe_offset.value(), height_m=self.height.value(),
-            screen=self.screen_choice.currentIndex(), resume_path=self.resume_path)
+            screen=self.screen_choice.currentIndex(), resume_path=self.resume_path,
+            rig_path=self.rig.text().strip() or DEFAULT_RIG)
 
     def recall_participant(self) -> None:
         """Fill in the wrist side and fit this participant had last time in this data folder."""
@@ -229,6 +235,12 @@ class StartDialog(QDialog):
         if path:
             self.protocol.setText(path)
             self.check_protocol()
+
+    def browse_rig(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Rig file", self.rig.text() or "rigs",
+                                              "Rig files (*.yaml *.yml);;All files (*)")
+        if path:
+            self.rig.setText(path)
 
     def browse_out(self) -> None:
         path = QFileDialog.getExistingDirectory(self, "Data folder", self.out_dir.text() or ".")

@@ -22,6 +22,7 @@ import time
 
 from app.core.params import DeviceParams
 from app.core.samples import RigCommand, SensorSample
+from app.devices.arming import ArmingRefused
 from app.devices.backend import POSTURES, Backend
 from app.devices.errors import AmplifierFault, HandshakeError, HardwareEstop, LinkLost, TargetWatchdog
 from app.devices.rig_file import Rig
@@ -40,6 +41,7 @@ class UdpBackend(Backend):
     def __init__(self, rig: Rig, device: DeviceParams | None = None) -> None:
         self.rig = rig
         self.device = device or rig.device
+        self.requires_arming = rig.arming == "required"
         link = rig.link
         self.target = (link.target_address, link.target_port)
         self._deadline_s = link.sample_deadline_ms / 1000.0
@@ -70,6 +72,7 @@ class UdpBackend(Backend):
         self.target_watchdog_ms = 0
         self.status = 0
         """The latest SENSOR's status bits."""
+        self.last_rtt_us = -1
         self._reset_stats((0, 0, 0))
 
     # --- connect ----------------------------------------------------------------------------
@@ -149,7 +152,9 @@ class UdpBackend(Backend):
         self.target_flags, self.target_watchdog_ms, self.status = ack.target_flags, ack.watchdog_ms, ack.status
         if ack.target_flags & wire.TF_LOCKSTEP:  # not real time: either side may be descheduled a while
             self._timeout_s = max(self._timeout_s, LOCKSTEP_LINK_TIMEOUT_S)
-            self._deadline_s = min(4 * self._deadline_s, self._timeout_s / 2)
+            # it moves only when commanded: a "late" sample is this machine's load, not the target's, and
+            # answering it anyway makes the emulator skip a tick; wait longer before reusing the last
+            self._deadline_s = min(10 * self._deadline_s, self._timeout_s / 2)
         self._sock = sock
         self._rx_seq = 0
         now = time.perf_counter()
@@ -175,7 +180,13 @@ class UdpBackend(Backend):
             raise ValueError(f"UdpBackend.set_condition: posture must be one of {POSTURES}, got {posture!r}")
         self._posture = posture.encode("ascii")[:wire.CONDITION_BYTES]
         self._mode = mode.encode("ascii")[:wire.CONDITION_BYTES]
-        if self._sock is None:
+        if self._lost_at is not None:  # the link was lost in an earlier trial: a new session (handshake)
+            self.close()
+            try:
+                self.connect()
+            except HandshakeError as err:
+                raise ArmingRefused(f"{err}; the drives stay disabled") from None
+        elif self._sock is None:
             self.connect()
         self._pending = self._drain()
         self._reset_stats(self._target_counters)
@@ -256,6 +267,7 @@ class UdpBackend(Backend):
         self.status = status
         self._target_counters = (missed, late, rxc)
         if rtt != wire.RTT_NONE:
+            self.last_rtt_us = rtt
             self.rtt_hist[min(rtt // _RTT_BIN_US, _RTT_BINS - 1)] += 1
             self.rtt_n += 1
             if rtt > self.rtt_max_us:
@@ -328,6 +340,24 @@ class UdpBackend(Backend):
             sock.send(pkt)
 
     # --- figures ----------------------------------------------------------------------------
+    def link_state(self) -> tuple[bool, float, int, bool, bool, str]:
+        """(up, latest round trip ms, sensor packets lost this trial, drives enabled, hardware E-stop,
+        detail): cheap, for the GUI's link panel (app/runtime/control/rig_link.py)."""
+        up = self._sock is not None and self._lost_at is None
+        where = f"target {self.target[0]}:{self.target[1]}"
+        detail = where if up else (self._lost_reason or f"not connected to the {where}")
+        rtt_ms = self.last_rtt_us / 1000.0 if self.last_rtt_us >= 0 else math.nan
+        return (up, rtt_ms, self.lost, bool(self.status & wire.ST_DRIVES_ENABLED), bool(self.status & wire.ST_ESTOP),
+                detail)
+
+    def reset_link_stats(self) -> None:
+        """After the pre-trial check: start the trial's link figures now, and have the trial's first
+        commands clear the target's latches again (between the check and the trial's first tick the
+        session file opens the trial; a free-running target's watchdog may trip meanwhile)."""
+        self._reset_stats(self._target_counters)
+        self._arm_seq = self._tx_seq + 1
+        self._clearing = True
+
     def _reset_stats(self, target_counters: tuple[int, int, int]) -> None:
         self.lost = self.superseded = self.out_of_order = self.duplicate = self.corrupt = self.stale = 0
         self.rtt_hist = [0] * _RTT_BINS

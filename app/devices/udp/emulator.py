@@ -28,6 +28,7 @@ import socket
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from app.core.params import Fit
@@ -61,8 +62,8 @@ class Faults:
 
 class TargetEmulator:
     def __init__(self, rig: Rig, *, port: int | None = None, lockstep: bool = False, faults: Faults = Faults(),  # noqa: B008
-                 seed: int = 0, fit: Fit | None = None, gauge_offset_sd_v: float = 0.0, max_sessions: int = 0,
-                 log=None) -> None:  # noqa: ANN001
+                 seed: int = 0, fit: Fit | None = None, gauge_offset_sd_v: float = 0.0, gauge_offset_v: float = 0.0,
+                 max_sessions: int = 0, log=None) -> None:  # noqa: ANN001
         from app.devices.factory import make_backend
 
         self.rig = rig
@@ -78,11 +79,12 @@ class TargetEmulator:
         self._rng = random.Random(f"faults-{seed}")
         offsets = random.Random()  # unseeded on purpose: a new zero at every start
         cal = rig.calibration
-        if gauge_offset_sd_v > 0:  # the gauges' zero drifts between starts: only a tare finds it
-            cal = replace(cal, strain_gauges=tuple(replace(g, offset_v=g.offset_v + offsets.gauss(0.0, gauge_offset_sd_v))
-                                                   for g in cal.strain_gauges))
+        if gauge_offset_sd_v > 0 or gauge_offset_v:  # the gauges' zero drifts: only a tare finds it
+            cal = replace(cal, strain_gauges=tuple(replace(g, offset_v=g.offset_v + gauge_offset_v + (
+                offsets.gauss(0.0, gauge_offset_sd_v) if gauge_offset_sd_v > 0 else 0.0)) for g in cal.strain_gauges))
         self.cal = cal
         """The emulated hardware's true calibration (what the rig file's describes, plus drift)."""
+        self._sensor_raw = sensor_raw_function(cal)
         self.sim = make_backend("sim", seed=seed, device=rig.device, fit=fit or Fit())
         self.sim.open()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -91,6 +93,8 @@ class TargetEmulator:
         self.sock.setblocking(False)
         self.address = self.sock.getsockname()
         self._buf = bytearray(2048)
+        self._encoder = wire.SensorEncoder()
+        self._decoder = wire.CommandDecoder()
         self._t_sent = 0.0
         self._stop = threading.Event()
         self.sessions = 0
@@ -177,6 +181,8 @@ class TargetEmulator:
                 except OSError:
                     return
                 self._datagram(memoryview(buf)[:n], addr, time.perf_counter())
+                if stop_on_command and self.cmd_seq != seq0:
+                    return  # lockstep: the tick's command is in; what else queued waits (one syscall less)
             if stop_on_command and self.cmd_seq != seq0:
                 return
             now = time.perf_counter()
@@ -187,7 +193,7 @@ class TargetEmulator:
 
     def _datagram(self, data: memoryview, addr, now: float) -> None:  # noqa: ANN001
         try:
-            pkt = wire.decode(data)
+            pkt = self._decoder.decode(data) if wire.peek_type(data) == wire.COMMAND else wire.decode(data)
         except wire.PeerVersion as exc:
             if exc.kind == wire.HELLO:
                 self._event(f"HELLO from {addr[0]}:{addr[1]} in wire protocol v{exc.version}: refused (v{wire.VERSION})")
@@ -247,12 +253,12 @@ class TargetEmulator:
             self.amp_fault = True
             self._set_drives(False, "amplifier fault")
         s = self.sim.read()
-        wc, dc, mc, gv = self.cal.sensor_raw(s.wrist_angle_deg, s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg)
+        wc, dc, mc, gv = self._sensor_raw(s.wrist_angle_deg, s.digit_angle_deg, s.digit_torque_nm, s.motor_angle_deg)
         aux = self.sim.benchtop_measured()
         self.seq += 1
-        data = wire.encode_sensor(wire.Sensor(
+        data = self._encoder.encode(
             self.seq, self.cmd_seq, self.tick & 0xFFFFFFFF, self._status(), t, wc, dc, mc, self.last_rtt_us, gv,
-            self.cal.aux.raw(aux) if aux == aux else math.nan, self.cmd_missed, self.cmd_late, self.rx_corrupt))
+            self.cal.aux.raw(aux) if aux == aux else math.nan, self.cmd_missed, self.cmd_late, self.rx_corrupt)
         self._answered = False
         self.last_rtt_us = wire.RTT_NONE
         self._t_sent = time.perf_counter()
@@ -315,6 +321,30 @@ class TargetEmulator:
         self.tick += 1
 
 
+def sensor_raw_function(cal) -> Callable:  # noqa: ANN001 - a Calibration
+    """`cal.sensor_raw` with every channel's constants bound once (the emulator's hot path; the same
+    arithmetic as `Encoder.raw` and `Gauge.raw`, so the same counts and volts to the bit)."""
+    w, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2) = (cal.wrist_encoder, cal.digit_encoders, cal.drum_encoders,
+                                                   cal.strain_gauges)
+    ws, wo = w.sign * w.deg_per_count, w.offset_deg
+    ds0, ds1, ds2 = (e.sign * e.deg_per_count for e in (d0, d1, d2))
+    do0, do1, do2 = d0.offset_deg, d1.offset_deg, d2.offset_deg
+    ms0, ms1, ms2 = (e.sign * e.deg_per_count for e in (m0, m1, m2))
+    mo0, mo1, mo2 = m0.offset_deg, m1.offset_deg, m2.offset_deg
+    gk0, gk1, gk2, go0, go1, go2 = g0.nm_per_v, g1.nm_per_v, g2.nm_per_v, g0.offset_v, g1.offset_v, g2.offset_v
+    floor = math.floor
+
+    def raw(wrist_deg: float, digit_deg: tuple, torque_nm: tuple, drum_deg: tuple):  # noqa: ANN202
+        return (floor((wrist_deg - wo) / ws + 0.5),
+                (floor((digit_deg[0] - do0) / ds0 + 0.5), floor((digit_deg[1] - do1) / ds1 + 0.5),
+                 floor((digit_deg[2] - do2) / ds2 + 0.5)),
+                (floor((drum_deg[0] - mo0) / ms0 + 0.5), floor((drum_deg[1] - mo1) / ms1 + 0.5),
+                 floor((drum_deg[2] - mo2) / ms2 + 0.5)),
+                (torque_nm[0] / gk0 + go0, torque_nm[1] / gk1 + go1, torque_nm[2] / gk2 + go2))
+
+    return raw
+
+
 def _print(line: str) -> None:
     print(line, flush=True)
 
@@ -323,13 +353,14 @@ def serve_main(args: argparse.Namespace) -> int:
     from app.devices.rig_file import RigError, load_rig, resolve_rig_path
 
     try:
-        rig = load_rig(resolve_rig_path(args.rig))
+        rig = load_rig(resolve_rig_path(args.rig), zero=False)  # the hardware's truth: a host's zero must find it
         faults = Faults(drop=args.drop, delay_ms=args.delay_ms, jitter_ms=args.jitter_ms, duplicate=args.duplicate,
                         corrupt=args.corrupt, estop_at_s=args.estop_at, amp_fault_at_s=args.amp_fault_at)
         fit = Fit(toe_offset_deg=args.toe_offset_deg if args.toe_offset_deg is not None else 0.0,
                   height_m=args.height_m if args.height_m is not None else 0.08)
         emu = TargetEmulator(rig, port=args.port, lockstep=args.lockstep, faults=faults, seed=args.seed, fit=fit,
-                             gauge_offset_sd_v=args.gauge_offset_sd_v, max_sessions=args.max_sessions)
+                             gauge_offset_sd_v=args.gauge_offset_sd_v, gauge_offset_v=args.gauge_offset_v,
+                             max_sessions=args.max_sessions)
     except RigError as err:
         print("\n".join(err.messages), file=sys.stderr)
         return 2

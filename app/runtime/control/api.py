@@ -53,6 +53,8 @@ class ControlConfig:
     """What the control process needs to build its rig."""
 
     backend: str = "sim"
+    rig: str = ""
+    """A rig file (`--rig`): its backend, connected when the control process starts; empty: `backend`."""
     seed: int = 0
     fit: Fit = Fit()
     speed: float = 1.0
@@ -90,6 +92,14 @@ class ControlStatus:
     """`cpu N at SCHED_IDLE` (the loop's core is kept busy during trials) or `none: <reason>`."""
     hot_path: str = ""
     """Which build of the 1 kHz path the loop runs (`app.compiled.STATUS`), recorded in the file."""
+    rig: str = ""
+    """The rig file's rig the control process built (its name); empty without a rig file."""
+    rig_arming: str = ""
+    """Its `arming` (`required`: the GUI's *Enable drives* step)."""
+    rig_link: bool = False
+    """Whether it has a hardware link (the GUI's link panel)."""
+    rig_error: str = ""
+    """Why the rig could not be built or connected (the GUI then refuses to open the session)."""
 
 
 class ControlLink(ABC):
