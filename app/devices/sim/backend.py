@@ -15,7 +15,8 @@ or load the devices instead of the walker and the participant; `write` then take
 
 Randomness: one `random.Random(seed)` seeds everything, in a fixed order: the stride schedule and
 the gauges' calibration errors draw from `random.Random` children, the per-tick noise (gauge noise,
-motor noise, standing sway, then the F/T sensor's noise) from seeded `NormalStream`s. Same seed → the
+motor noise, standing sway, then the F/T sensor's noise, then the gauges' drift) from seeded
+`NormalStream`s. Same seed → the
 same sample stream.
 """
 
@@ -117,7 +118,7 @@ class SimBackend(Backend):
         """Digit angles at the calibration pose (fit's neutral ankle 0°), where the drums read 0°."""
         self.calibration_motor_deg: Triple = (0.0, 0.0, 0.0)
         self._gait = GaitSchedule(params.gait, gait_rng)
-        self._loads = GroundLoads(params.gait, params.postures, device, fit, sway_noise)
+        self._loads = GroundLoads(params.gait, params.postures, device, fit, sway_noise, params.prosthesis)
         self._prosthesis = ProsthesisEmulator(params.prosthesis, device, self.calibration_digit_deg)
         self._wrist = WristExoskeleton(params.wrist, device)
         self._person = Participant(params.wrist, device, self._wrist.inertia_kg_m2, motor_noise)
@@ -129,6 +130,7 @@ class SimBackend(Backend):
         self.benchtop_params = benchtop
         self._rigs = BenchtopRigs(benchtop, params.prosthesis, params.wrist, device, d0,
                                   NormalStream(master.getrandbits(64)))
+        self._sensors.set_drift_noise(NormalStream(master.getrandbits(64)))
         self._bench = False
         """A benchtop test is mounted (`set_condition`): the rigs replace walker and participant."""
         self._walk: Iterator[GroundRow] | None = None
@@ -171,7 +173,7 @@ class SimBackend(Backend):
             t = self._counter * self._dt
             self._gait.start(t)
             _, in_stance, progress = self._gait.state_at(t)
-            loads.update_walking(in_stance, progress)
+            loads.update_walking(in_stance, progress, self._gait.load_variation)
             self._walk = loads.walking_ticks(self._gait, self._counter + 1, self._dt)
         else:
             self._gait.stop()

@@ -22,7 +22,8 @@ ankle_position_response — mid-air: no ground. Each digit is a bar of inertia J
 wrist_static_torque — hanging masses: the wrist base (no hand) under the exoskeleton's torque, a
     signed mass m (positive: the device upright, the mass pulls into flexion) at lever r:
     τ_g = −m·g·r·cos θ, hung over `mass_change_s`; J = rotor·27² + exoskeleton + |m|·r²·cos²θ; Coulomb
-    friction of the motor (×27), viscous bearing damping, the capstan's torque ripple, as wrist.py.
+    friction of the motor (×27), viscous bearing damping, the torque-constant error and the capstan's
+    torque ripple, as wrist.py.
     Measured: the torque the exoskeleton must supply to hold the mass, m·g·r·cos θ (the paper's known
     torque, angle-compensated).
 wrist_torque_response — F/T sensor rig: the main frame grounded, the hand base held by the Nano17 at
@@ -100,6 +101,8 @@ class BenchtopRigs:
         self._device = device
         self._digit0 = digit0_deg
         self._frame_kg = params.frame_stiffness_nm_per_deg(device)
+        self._mu_beta = prosthesis.bowden_capstan_mu_beta
+        """On the bench the conduits lie in their fixed routing (no leg bends them)."""
         # mid-air digits (radians inside)
         self._k_cable = prosthesis.digit_stiffness_nm_per_deg(device) * _DEG  # N·m/rad
         self._j = params.digit_inertia_kg_m2(device)
@@ -119,6 +122,7 @@ class BenchtopRigs:
         self._coulomb_nm = wrist.motor_friction_nm * ratio
         self._b_wrist = wrist.joint_viscous_nm_s_per_rad
         self._ripple = wrist.torque_ripple_fraction
+        self._gain = 1.0 + wrist.torque_constant_error
         self._tmax = device.wrist_torque_max_nm
         self._range_rad = device.wrist_range_deg * _RAD
         self._k_ft = params.ft_chain_stiffness_nm_per_rad(device)
@@ -149,13 +153,13 @@ class BenchtopRigs:
             self._psi = [self._equilibrium(i, drive_deg[i] * _RAD) for i in range(3)]
             self.digit_deg = (self._psi[0] * _DEG, self._psi[1] * _DEG, self._psi[2] * _DEG)
         if mode == bt.ANKLE_TORQUE_RESPONSE:
-            self.ground = (_ZERO3, self._digit0, _ALL)
+            self.ground = (_ZERO3, self._digit0, _ALL, self._mu_beta)
             return self._frame_kg, _INF3
         if mode == bt.ANKLE_TORQUE_ACCURACY:
-            self.ground = (_ZERO3, self._digit0, _ALL)
+            self.ground = (_ZERO3, self._digit0, _ALL, self._mu_beta)
             self.measured_nm = 0.0
             return 0.0, _INF3
-        self.ground = (_ZERO3, self._digit0, _NONE)
+        self.ground = (_ZERO3, self._digit0, _NONE, self._mu_beta)
         if mode == bt.WRIST_STATIC_TORQUE or mode == bt.WRIST_TORQUE_RESPONSE:
             self.measured_nm = 0.0
         return 0.0, _INF3
@@ -171,7 +175,7 @@ class BenchtopRigs:
             self._load.set_target(t, self.reference)
             tau = self._load.advance(t)
             if tau != self.measured_nm:
-                self.ground = ((tau, tau, tau), self._digit0, _ALL)
+                self.ground = ((tau, tau, tau), self._digit0, _ALL, self._mu_beta)
             self.measured_nm = tau
 
     def step(self, drive_deg: Sequence[float], wrist_cmd_nm: float) -> None:
@@ -235,7 +239,7 @@ class BenchtopRigs:
     def _exo_torque(self, cmd_nm: float) -> float:
         tc = cmd_nm if cmd_nm - cmd_nm == 0.0 else 0.0  # NaN/inf: the amplifier is off
         tc = self._tmax if tc > self._tmax else (-self._tmax if tc < -self._tmax else tc)
-        return tc * (1.0 + self._ripple * sin(self._ratio * self.theta_rad))
+        return self._gain * tc * (1.0 + self._ripple * sin(self._ratio * self.theta_rad))
 
     def _coulomb(self, v: float, dv: float) -> float:
         """Implicit stick–slip: friction stops the joint rather than reversing it."""

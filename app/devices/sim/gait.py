@@ -42,9 +42,23 @@ class GaitSchedule:
         self.stride_time_s = params.stride_time_mean_s
         self.stance_fraction = params.stance_fraction_mean
         self.next_heel_strike_s = math.inf
+        self._load_rng = random.Random(rng.getrandbits(64))
+        self.load_variation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+        """This stride's ground variation (loads.py): (amplitude factor 1 + cv·z₁, shape z₂·fraction,
+        pose z₃·fraction), z standard normal clipped at ±2.5, drawn with the stride."""
+
+    def _draw_variation(self) -> None:
+        p = self._p
+        g = self._load_rng.gauss
+        z1, z2, z3 = g(0.0, 1.0), g(0.0, 1.0), g(0.0, 1.0)
+        z1 = min(max(z1, -2.5), 2.5)
+        z2 = min(max(z2, -2.5), 2.5)
+        z3 = min(max(z3, -2.5), 2.5)
+        self.load_variation = (1.0 + p.load_amplitude_cv * z1, p.load_shape_sd_fraction * z2, p.pose_sd_fraction * z3)
 
     def _draw_stride(self) -> None:
         p = self._p
+        self._draw_variation()
         g = self._rng.gauss
         self._drift = self._rho * self._drift + math.sqrt(1.0 - self._rho ** 2) * p.stride_drift_sd * g(0.0, 1.0)
         t = p.stride_time_mean_s * (1.0 + self._drift) * (1.0 + p.stride_time_cv * g(0.0, 1.0))

@@ -4,7 +4,8 @@ One mean gait cycle of healthy treadmill walking at 0.80–1.00 m/s (47 trials o
 0.907 m/s), 101 samples at 0, 1, …, 100 % of the gait cycle (0 = heel strike of the same leg):
 ankle angle (dorsiflexion positive, degrees) and internal ankle moment (plantarflexion positive,
 N·m per kg of body mass). Copied from `fukuchi2018_treadmill_0p8-1p0ms_right_ankle.csv`
-(columns ankle_angle_deg_mean, ankle_moment_Nm_per_kg_mean) of the project's shared data.
+(columns ankle_angle_deg_mean, ankle_moment_Nm_per_kg_mean, and their between-subject SDs
+ankle_angle_deg_sd, ankle_moment_Nm_per_kg_sd, which size the rig's stride-to-stride variation).
 
 Source and licence (CC BY 4.0, attribution required): Fukuchi C.A., Fukuchi R.K., Duarte M. (2018)
 "A public dataset of overground and treadmill walking kinematics and kinetics in healthy
@@ -58,3 +59,33 @@ def interp_pct(table: tuple[float, ...], pct: float) -> float:
     i = int(pct)
     f = pct - i
     return table[i] + f * (table[i + 1] - table[i])
+
+ANKLE_ANGLE_SD_DEG: tuple[float, ...] = (
+    2.7997, 2.7677, 2.7556, 2.8192, 2.9783, 3.1724, 3.3214, 3.3957, 3.4021, 3.3624,
+    3.3047, 3.2529, 3.2193, 3.2040, 3.1995, 3.1973, 3.1919, 3.1813, 3.1656, 3.1467,
+    3.1259, 3.1032, 3.0771, 3.0462, 3.0101, 2.9704, 2.9312, 2.8951, 2.8631, 2.8350,
+    2.8102, 2.7886, 2.7710, 2.7583, 2.7518, 2.7517, 2.7568, 2.7658, 2.7778, 2.7919,
+    2.8087, 2.8284, 2.8508, 2.8763, 2.9053, 2.9387, 2.9765, 3.0190, 3.0670, 3.1208,
+    3.1797, 3.2422, 3.3071, 3.3752, 3.4522, 3.5492, 3.6808, 3.8581, 4.0751, 4.2994,
+    4.4795, 4.5733, 4.5698, 4.4998, 4.4362, 4.4735, 4.6745, 5.0196, 5.4102, 5.7207,
+    5.8533, 5.7725, 5.5156, 5.1678, 4.8135, 4.4992, 4.2331, 4.0077, 3.8168, 3.6572,
+    3.5222, 3.4000, 3.2781, 3.1497, 3.0142, 2.8745, 2.7346, 2.6001, 2.4776, 2.3748,
+    2.2965, 2.2476, 2.2399, 2.2877, 2.3895, 2.5180, 2.6384, 2.7303, 2.7861, 2.8021,
+    2.7823,
+)
+"""Between-subject SD of the ankle angle at each percent gait (column ankle_angle_deg_sd)."""
+
+ANKLE_MOMENT_SD_NM_PER_KG: tuple[float, ...] = (
+    0.0109, 0.0140, 0.0192, 0.0256, 0.0331, 0.0418, 0.0508, 0.0579, 0.0624, 0.0658,
+    0.0705, 0.0770, 0.0841, 0.0910, 0.0975, 0.1038, 0.1099, 0.1157, 0.1209, 0.1261,
+    0.1314, 0.1371, 0.1430, 0.1483, 0.1529, 0.1569, 0.1604, 0.1637, 0.1667, 0.1693,
+    0.1719, 0.1745, 0.1768, 0.1790, 0.1809, 0.1825, 0.1839, 0.1855, 0.1872, 0.1881,
+    0.1884, 0.1882, 0.1877, 0.1865, 0.1846, 0.1819, 0.1783, 0.1741, 0.1694, 0.1644,
+    0.1594, 0.1548, 0.1514, 0.1499, 0.1515, 0.1575, 0.1679, 0.1808, 0.1916, 0.1944,
+    0.1857, 0.1659, 0.1363, 0.0969, 0.0607, 0.0327, 0.0163, 0.0077, 0.0051, 0.0051,
+    0.0050, 0.0042, 0.0030, 0.0019, 0.0016, 0.0017, 0.0018, 0.0017, 0.0015, 0.0014,
+    0.0013, 0.0014, 0.0015, 0.0015, 0.0015, 0.0016, 0.0019, 0.0020, 0.0022, 0.0023,
+    0.0026, 0.0031, 0.0038, 0.0045, 0.0047, 0.0043, 0.0032, 0.0026, 0.0035, 0.0045,
+    0.0109,
+)
+"""Between-subject SD of the ankle moment at each percent gait (column ankle_moment_Nm_per_kg_sd)."""

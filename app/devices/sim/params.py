@@ -77,8 +77,35 @@ class ProsthesisSimParams:
     ±μβ·τ/k at the digit: ±0.33° at a toe's 58 N·m walking peak, ±0.03–0.09° over the benchtop frame
     test's 5–15 N·m."""
 
+    bowden_mu_routing: float = 0.05
+    """μ of the conduit's liner for the bends that the leg adds through the gait cycle: the conduits run
+    down thigh and shank, so knee flexion adds its angle to the bends, μβ(φ) = bowden_capstan_mu_beta +
+    μ·knee(φ) (knee flexion curve: loads.KNEE_FLEXION_DEG, literature shape). Assumption: PTFE liner,
+    μ ≈ 0.05 (the same liner as above). Seated (knee at 90°) μβ = 0.18; walking stance 0.10–0.12."""
+    cable_bedding_stretch_deg: float = 0.5
+    """Nonlinear cable: the extra stretch, in digit degrees, of a rope's strands bedding into each other
+    at low tension, s(τ) = s_b·(1 − e^{−τ/τ_b}) on top of the linear τ/k (stranded rope stiffens with
+    load). Assumption: 0.44 mm over ~1 m of seated 7×19 rope (0.04 % strain, a tenth of a new rope's
+    constructional stretch). Unknown to the controller; the loaded-cable benchtop test sees it."""
+    cable_bedding_torque_nm: float = 10.0
+    """τ_b: the digit torque over which the bedding stretch is taken up (assumption: ~200 N of tension)."""
+    drive_static_compliance_deg_per_nm: float = 0.004
+    """Finite drive stiffness at DC: drum degrees lost per N·m of digit torque (drum shaft torsion, the
+    coupling, the cable's wrap on the drum). Assumption: 0.3° of drum under a toe's 70 N·m (1400 N of
+    tension, 35 N·m at the 2.5 cm drum). Unknown to the controller; the loaded-cable test measures it
+    together with the cable (it is part of what k_c must compensate)."""
+    drive_dynamic_compliance_deg_per_nm: float = 0.02
+    """Load-dependent servo error: the drive's position loop (PI) yields under a *changing* load until
+    its integrator catches up, δ = C_d·(τ − τ_lp), τ_lp the load low-passed over `drive_integral_s`.
+    Assumption: 1.4° of drum lost at the onset of a toe's 70 N·m push-off (a proportional stiffness
+    of 25 N·m/° at the drum). Not compensated by k_c (zero at DC; the benchtop's slow steps miss it)."""
+    drive_integral_s: float = 0.1
+    """Time constant with which the drive's integral action removes that error (assumption)."""
+
     def __post_init__(self) -> None:
         _check(self)
+        _require(self, "cable_bedding_torque_nm", self.cable_bedding_torque_nm > 0.0, "must be positive")
+        _require(self, "drive_integral_s", self.drive_integral_s > 0.0, "must be positive")
         _require(self, "servo_natural_frequency_hz", 1.0 <= self.servo_natural_frequency_hz <= 150.0,
                  "must be within 1–150 Hz (the 1 kHz step resolves it)")
         _require(self, "servo_damping_ratio", 0.05 <= self.servo_damping_ratio <= 3.0, "must be within 0.05–3")
@@ -148,6 +175,17 @@ class GaitSimParams:
     load at that force × the tip's lever (heel ≈ 56 N·m, each toe half of ≈ 152 N·m at 80 kg). Walking
     and standing. Literature: the vertical ground reaction peaks at ~1.1–1.2 body weights in walking;
     the ground cannot push harder than the body's weight and momentum, however far a digit presses."""
+    load_amplitude_cv: float = 0.05
+    """Stride-to-stride variation of the ankle moment's amplitude, SD/mean, one draw per stride
+    (assumption: within-subject stride-to-stride CV of the peak ankle moment of ~5 %; the normative
+    data set's between-subject CV of the peak is 17 %, an upper bound)."""
+    load_shape_sd_fraction: float = 0.3
+    """Shape variation: per stride the toes' load moves by z·this·SD(φ)·mass, SD(φ) the data set's
+    between-subject SD of the moment (normative.ANKLE_MOMENT_SD_NM_PER_KG), z standard normal.
+    Assumption: stride-to-stride variation is ~0.3 of the between-subject spread."""
+    pose_sd_fraction: float = 0.3
+    """Pose variation: per stride the ground's nominal ankle angle moves by z·this·SD(φ)
+    (normative.ANKLE_ANGLE_SD_DEG, 2.8–4.4°: ≈ 1° per stride). Assumption as above."""
     first_heel_strike_delay_s: float = 0.3
     """Walking starts in swing; the first heel strike comes this long after `set_condition`
     (assumption: the participant is already walking when the trial starts, in mid-swing)."""
@@ -224,6 +262,11 @@ class WristSimParams:
     joint = 0.022 N·m."""
     joint_viscous_nm_s_per_rad: float = 0.005
     """Device viscous damping at the joint (assumption: bearings; the current-controlled motor adds none)."""
+    torque_constant_error: float = 0.031
+    """Relative error of the wrist motor's torque per commanded N·m (RE-25 torque constant against
+    its datasheet value, the amplifier's current gain): the exoskeleton applies (1 + e)·τ_cmd.
+    Calibrated on the benchtop static test (Sec. IV-C: 0.0305 N·m RMS); within the ±5–10 % a
+    motor's torque constant and a current amplifier's gain differ from their nominal values."""
     torque_ripple_fraction: float = 0.02
     """Torque ripple as a fraction of the commanded torque, once per motor revolution (assumption:
     capstan and cable-groove eccentricity; the paper measured 0.0305 N·m RMS static error)."""
@@ -267,6 +310,7 @@ class WristSimParams:
         _require(self, "internal_model_gain", self.internal_model_gain <= 2.0, "must be within 0–2")
         _require(self, "intent_speed_max_deg_s", self.intent_speed_max_deg_s > 0, "must be positive")
         _require(self, "torque_ripple_fraction", self.torque_ripple_fraction <= 0.2, "must be within 0–0.2")
+        _require(self, "torque_constant_error", self.torque_constant_error <= 0.3, "must be within 0–0.3")
 
     def joint_inertia_kg_m2(self, device: DeviceParams) -> float:
         """J = hand + exoskeleton + rotor reflected through the capstan (×ratio²)."""
@@ -292,12 +336,20 @@ class SensorSimParams:
     """Clip of that gain error (assumed range: ≤ 2 %)."""
     strain_gauge_offset_sd_nm: float = 0.2
     """SD of each gauge's residual zero offset after taring, drawn once per seed (assumption)."""
+    strain_gauge_drift_sd_nm: float = 1.7
+    """Stationary SD of each gauge's slow zero drift (Ornstein–Uhlenbeck): the bridge's thermal drift
+    as the digit warms and cools (cable friction, motor heat, air flow) and the amplifier's 1/f
+    noise. The one calibrated gauge value: sized so that the benchtop accuracy test (Sec. IV-A,
+    known torques 0–15 N·m) gives the paper's 1.7 N·m RMS: √(1.7² − 0.4² − 0.2² − ...) ≈ 1.6."""
+    strain_gauge_drift_tau_s: float = 1.0
+    """Correlation time of that drift (assumption: seconds, slower than a stride's loads)."""
 
     def __post_init__(self) -> None:
         _check(self)
         for name in ("digit_encoder_resolution_deg", "motor_encoder_resolution_deg", "strain_gauge_resolution_nm"):
             _require(self, name, getattr(self, name) > 0, "must be positive")
         _require(self, "strain_gauge_gain_error_max", self.strain_gauge_gain_error_max <= 0.2, "must be within 0–0.2")
+        _require(self, "strain_gauge_drift_tau_s", self.strain_gauge_drift_tau_s > 0.0, "must be positive")
 
 
 @dataclass(frozen=True)

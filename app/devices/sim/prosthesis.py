@@ -5,23 +5,30 @@ Per digit i (0 heel, 1 lateral toe, 2 medial toe), all angles in degrees:
 motor drum θ_pm: the drive's closed position loop as a 2nd-order servo,
     θ̈_pm = ω_n²·(θ_pm_cmd − θ_pm) − 2ζω_n·θ̇_pm,   |θ̇_pm| ≤ motor_velocity_max_deg_s,
 integrated exactly over each 1 ms tick for a held command (zero-order hold), the velocity limit
-applied after. The servo is taken as stiff against the cable load (the drive's position loop
-rejects it), so the drum angle does not depend on the digit torque.
+applied after. The drive yields under the cable's load T (the cable torque at the digit): its
+setpoint is θ_pm_cmd − C_s·T − C_d·(T − T_lp), a static compliance C_s (shaft, coupling, the wrap
+on the drum) and a load-dependent servo error C_d that the drive's integral action removes over
+τ_i (T_lp: T low-passed with τ_i), last tick's T held over the tick.
 
 Bowden cable: the drum pays in cable r_pm·θ_pm; at the digit that is the *unstretched* digit angle
     u = ψ0 + θ_pm·r_pm/r_d          (calibration: θ_pm = 0 ↔ ψ0 = ankle_to_digits(0°), cable unstretched)
 Friction in the conduit is a play operator (rate-independent hysteresis) between u and the drive
 point p seen by the digit: p stays within u ± w, w = (play/2)·max(0, 1 − T/T_taut) + μβ·T/k (the
 slack cable's backlash band, taken up as tension seats the cable in its conduit, plus the capstan
-law's load-proportional band; T the cable torque of the previous tick, params.py). The cable is a
-spring of stiffness k = k_cable·r_d² (N·m per digit degree) between p and the digit; it cannot push.
+law's load-proportional band; T the cable torque of the previous tick, params.py). The conduit's μβ comes with
+the ground row: the routing's friction changes as the knee bends through the gait (loads.py). The
+cable is a nonlinear spring between p and the digit, stretch τ/k + s(τ), k = k_cable·r_d² (N·m per
+digit degree) and the strands' bedding stretch s(τ) = s_b·(1 − e^{−τ/τ_b}), linearised each tick
+about the last tick's torque (s ≈ s(x) + s'(x)·(τ − x), so the closed form below stays exact for the
+linearised spring and stable at any ground stiffness); it cannot push.
 
 Digit: its inertia (~10 g·cm² of a 1.2 kg emulator's digit) is negligible against a 1000 N·m/rad
 cable (natural frequency ≫ 1 kHz), so the digit is quasi-static: ψ solves cable torque = ground load,
     k·(p − ψ) = L(ψ),   L(ψ) = clip(S + K_g·(ψ − ψ_n), 0, L_max) while the digit is in contact, else 0,
 with S the scheduled load and ψ_n the nominal digit angle of the current phase (loads.py). Cable and
 ground are springs in series, so the solution is closed form (stable at any step):
-    F = S + K_g·(p − ψ_n);  F > 0 → τ = F·k/(k + K_g) (≤ L_max), ψ = p − τ/k;  else τ = 0, ψ = p
+    q = p − (s(x) − s'(x)·x),  c = 1/k + s'(x);
+    F = S + K_g·(q − ψ_n);  F > 0 → τ = F/(1 + K_g·c) (≤ L_max), ψ = q − τ·c;  else τ = 0, ψ = p
 (with no load a light return spring keeps the cable taut and the digit follows it). ψ is then held
 within the digit's hard stops; a stop takes whatever the cable or ground push beyond it.
 The digit torque is the ground load τ (tip pushed up, positive), what the strain gauge measures.
@@ -61,7 +68,11 @@ class ProsthesisEmulator:
         self._inv_k = 1.0 / self.k_nm_per_deg
         self._half_play = 0.5 * params.bowden_play_deg
         self._slack = self._half_play / params.bowden_play_taut_nm  # play half-width lost per N·m of tension
-        self._capstan = params.bowden_capstan_mu_beta / self.k_nm_per_deg  # band half-width per N·m
+        self._bed_deg = params.cable_bedding_stretch_deg
+        self._inv_bed_nm = 1.0 / params.cable_bedding_torque_nm
+        self._c_static = params.drive_static_compliance_deg_per_nm
+        self._c_dyn = params.drive_dynamic_compliance_deg_per_nm
+        self._lp_a = 1.0 - math.exp(-device.dt_s / params.drive_integral_s)
         self._psi_min = device.digit_angle_min_deg
         self._psi_max = device.digit_angle_max_deg
         self.digit0_deg: Triple = digit0_deg
@@ -76,6 +87,8 @@ class ProsthesisEmulator:
         """Ground load on each digit (the strain gauges' true value)."""
         self.cable_torque_nm = [0.0, 0.0, 0.0]
         """Cable tension times r_d (equals the load unless a hard stop takes part of it)."""
+        self.cable_torque_lp_nm = [0.0, 0.0, 0.0]
+        """The cable torque as the drive's integral action has caught up with it (low-passed)."""
         # the servo's step as plain floats (θ' = f11θ + f12θ̇ + g1c, θ̇' = f21θ + f22θ̇ + g2c)
         self._f11, self._f12, self._f21, self._f22, self._g1, self._g2 = self._zoh
         self.set_ground(0.0, (math.inf, math.inf, math.inf))
@@ -105,25 +118,32 @@ class ProsthesisEmulator:
         hold[2] = c2
         drum, vel, drive, cable = self.drum_deg, self.drum_velocity_deg_s, self.drive_deg, self.cable_torque_nm
         digit, load = self.digit_deg, self.load_nm
-        (s0, s1, s2), (n0, n1, n2), (on0, on1, on2) = ground
+        (s0, s1, s2), (n0, n1, n2), (on0, on1, on2), mb = ground
         lmax0, lmax1, lmax2 = self._load_max
         u0 = self.digit0_deg
+        lp = self.cable_torque_lp_nm
         # (called as self._digit: compiled, that is a C call with unboxed floats)
-        drum[0], vel[0], drive[0], digit[0], load[0], cable[0] = self._digit(
-            drum[0], vel[0], c0, u0[0], drive[0], cable[0], s0, n0, on0, lmax0)
-        drum[1], vel[1], drive[1], digit[1], load[1], cable[1] = self._digit(
-            drum[1], vel[1], c1, u0[1], drive[1], cable[1], s1, n1, on1, lmax1)
-        drum[2], vel[2], drive[2], digit[2], load[2], cable[2] = self._digit(
-            drum[2], vel[2], c2, u0[2], drive[2], cable[2], s2, n2, on2, lmax2)
+        drum[0], vel[0], drive[0], digit[0], load[0], cable[0], lp[0] = self._digit(
+            drum[0], vel[0], c0, u0[0], drive[0], cable[0], lp[0], s0, n0, on0, lmax0, mb)
+        drum[1], vel[1], drive[1], digit[1], load[1], cable[1], lp[1] = self._digit(
+            drum[1], vel[1], c1, u0[1], drive[1], cable[1], lp[1], s1, n1, on1, lmax1, mb)
+        drum[2], vel[2], drive[2], digit[2], load[2], cable[2], lp[2] = self._digit(
+            drum[2], vel[2], c2, u0[2], drive[2], cable[2], lp[2], s2, n2, on2, lmax2, mb)
 
-    def _digit(self, th_: float, om_: float, c: float, u0: float, p: float, cab_: float, sched_nm: float,
-               nominal_deg: float, contact: bool, load_max_nm: float) -> tuple[float, float, float, float, float, float]:
-        """One digit over one tick, in the module docstring's order; returns (θ_pm, θ̇_pm, p, ψ, τ, cable).
+    def _digit(self, th_: float, om_: float, c: float, u0: float, p: float, cab_: float, lp_: float,
+               sched_nm: float, nominal_deg: float, contact: bool, load_max_nm: float,
+               mu_beta: float) -> tuple[float, float, float, float, float, float, float]:
+        """One digit over one tick, in the module docstring's order; returns (θ_pm, θ̇_pm, p, ψ, τ, cable,
+        cable low-passed).
 
-        The servo's exact step of θ_pm, θ̇_pm under the held command c (a trailing underscore marks last
+        The drive yields under the cable's load (its setpoint c less C_s·T + C_d·(T − T_lp)); the
+        servo's exact step of θ_pm, θ̇_pm under that held setpoint (a trailing underscore marks last
         tick's value), then the velocity limit; the play operator keeps the drive point p within u ± w,
-        the play taken up as the cable tightens, the capstan band growing with it; the quasi-static
-        digit ψ = p − τ/k under the series ground load τ; `_on_stop` when ψ leaves the hard stops."""
+        the play taken up as the cable tightens, the capstan band μβ·T/k growing with it (μβ of the
+        routing now); the quasi-static digit ψ = p − τ/k − s(τ), the bedding stretch s linearised about
+        last tick's cable torque, under the series ground load τ; `_on_stop` when ψ leaves the hard stops."""
+        c = c - self._c_static * cab_ - self._c_dyn * (cab_ - lp_)
+        lp = lp_ + self._lp_a * (cab_ - lp_)
         th = self._f11 * th_ + self._f12 * om_ + self._g1 * c
         om = self._f21 * th_ + self._f22 * om_ + self._g2 * c
         vmax = self._vmax
@@ -135,30 +155,35 @@ class ProsthesisEmulator:
             om = -vmax
         u = u0 + th * self._drum_to_digit
         play = self._half_play - self._slack * cab_
-        half = self._capstan * cab_ + (play if play > 0.0 else 0.0)
+        half = mu_beta * self._inv_k * cab_ + (play if play > 0.0 else 0.0)
         if u - p > half:
             p = u - half
         elif p - u > half:
             p = u + half
+        x = cab_ if cab_ > 0.0 else 0.0
+        e = math.exp(-x * self._inv_bed_nm)
+        s1 = self._bed_deg * self._inv_bed_nm * e  # ds/dτ at last tick's torque
+        q = p - (self._bed_deg * (1.0 - e) - s1 * x)  # s(τ) ≈ s(x) + s1·(τ − x): q = p − (s(x) − s1·x)
+        compliance = self._inv_k + s1
         tau = 0.0
         psi = p
         if contact:
-            f = sched_nm + self._kg * (p - nominal_deg)
+            f = sched_nm + self._kg * (q - nominal_deg)
             if f > 0.0:
-                tau = f * self._series
+                tau = f / (1.0 + self._kg * compliance)
                 if tau > load_max_nm:
                     tau = load_max_nm
-                psi = p - tau * self._inv_k
+                psi = q - tau * compliance
         if psi < self._psi_min or psi > self._psi_max:
-            psi, tau, cab = self._on_stop(p, psi, contact, sched_nm, nominal_deg, load_max_nm)
+            psi, tau, cab = self._on_stop(q, compliance, psi, contact, sched_nm, nominal_deg, load_max_nm)
         else:
             cab = tau
-        return th, om, p, psi, tau, cab
+        return th, om, p, psi, tau, cab, lp
 
-    def _on_stop(self, p: float, psi: float, contact: bool, sched_nm: float, nominal_deg: float,
-                 load_max_nm: float) -> tuple[float, float, float]:
+    def _on_stop(self, q: float, compliance: float, psi: float, contact: bool, sched_nm: float,
+                 nominal_deg: float, load_max_nm: float) -> tuple[float, float, float]:
         """A digit at a hard stop: ψ held at the stop, the ground load at that angle (clipped to
-        0 … L_max) and the cable's own tension k·(p − ψ) (a slack cable pulls nothing).
+        0 … L_max) and the cable's own tension (q − ψ)/compliance (a slack cable pulls nothing).
         Returns (ψ, τ load, cable torque)."""
         psi_min = self._psi_min
         psi = psi_min if psi < psi_min else self._psi_max
@@ -166,5 +191,5 @@ class ProsthesisEmulator:
         if contact:
             tau = sched_nm + self._kg * (psi - nominal_deg)
             tau = 0.0 if tau < 0.0 else (load_max_nm if tau > load_max_nm else tau)
-        stretch = p - psi
-        return psi, tau, (self.k_nm_per_deg * stretch if stretch > 0.0 else 0.0)
+        stretch = q - psi
+        return psi, tau, (stretch / compliance if stretch > 0.0 else 0.0)

@@ -2,9 +2,9 @@
 
 Encoders quantize to their resolution (nearest count): x_meas = q·floor(x/q + 1/2). Each digit
 strain gauge reads
-    τ_meas = q·round(((1 + e_i)·τ_true + o_i + σ·n) / q)
-with a per-seed gain error e_i (≤ 2 %) and zero offset o_i, white Gaussian noise σ·n and the ADC
-step q. Per-tick Gaussian numbers come from `NormalStream`: blocks of numpy standard normals,
+    τ_meas = q·round(((1 + e_i)·τ_true + o_i + d_i(t) + σ·n) / q)
+with a per-seed gain error e_i (≤ 2 %) and zero offset o_i, a slow zero drift d_i (Ornstein–
+Uhlenbeck, from 0 at taring), white Gaussian noise σ·n and the ADC step q. Per-tick Gaussian numbers come from `NormalStream`: blocks of numpy standard normals,
 seeded from the backend's `random.Random(seed)`, scaled in numpy (σ·n is the same IEEE product as
 in Python) and handed out as Python floats by a C iterator — per-tick `random.gauss` costs ~0.5 µs a
 number, a Python method ~70 ns, `next(iterator)` ~20 ns.
@@ -103,6 +103,13 @@ class RigSensors:
         self._digit_true, self._drum_true, self._load_true = truth
         self.gauges = StrainGauges(params, gauge_rng)
         self._noise = gauge_noise.triples(params.strain_gauge_noise_sd_nm)
+        a = math.exp(-device.dt_s / params.strain_gauge_drift_tau_s)
+        self._drift_a = a
+        self._drift_b = params.strain_gauge_drift_sd_nm * math.sqrt(1.0 - a * a)
+        self._drift_noise: Iterator[tuple[float, float, float]] = itertools.repeat((0.0, 0.0, 0.0))
+        """The OU drift's innovations, b·n with b = σ_d·√(1 − a²) (none until `set_drift_noise`)."""
+        self.drift_nm = [0.0, 0.0, 0.0]
+        """Each gauge's zero drift now (starts at 0: the gauges are tared when the session starts)."""
         self._q_digit = params.digit_encoder_resolution_deg
         self._q_motor = params.motor_encoder_resolution_deg
         self._q_wrist = device.wrist_encoder_resolution_deg
@@ -127,6 +134,10 @@ class RigSensors:
         self.torque_nm: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.wrist_deg = 0.0
 
+    def set_drift_noise(self, noise: NormalStream) -> None:
+        """The stream the gauges' drift draws from (the backend seeds it after every older stream)."""
+        self._drift_noise = noise.triples(self._drift_b)
+
     def sample(self, wrist_rad: float) -> None:
         """Quantize the true digit and drum angles and the wrist angle (radians in, degrees out), and
         read the gauges, drawing this tick's gauge noise."""
@@ -136,6 +147,18 @@ class RigSensors:
         d0, d1, d2 = self._drum_true
         self.motor_deg = (qm * floor(d0 * iqm + 0.5), qm * floor(d1 * iqm + 0.5), qm * floor(d2 * iqm + 0.5))
         n0, n1, n2 = next(self._noise)
+        m0, m1, m2 = next(self._drift_noise)
+        dr = self.drift_nm
+        a = self._drift_a
+        x0 = a * dr[0] + m0
+        x1 = a * dr[1] + m1
+        x2 = a * dr[2] + m2
+        dr[0] = x0
+        dr[1] = x1
+        dr[2] = x2
+        o0 = o0 + x0
+        o1 = o1 + x1
+        o2 = o2 + x2
         d0, d1, d2 = self._load_true
         # count / (1/q): 0.05 N·m steps come out as 9.95, not 9.950000000000001
         self.torque_nm = (floor((g0 * d0 + o0 + n0) * iq + 0.5) / iq, floor((g1 * d1 + o1 + n1) * iq + 0.5) / iq,

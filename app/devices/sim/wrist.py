@@ -3,8 +3,8 @@
     J·θ̈ = τ_exo + τ_human − b·θ̇ − τ_c·sign(θ̇)
 
 J = hand + exoskeleton + RE-25 rotor × 27² (WristSimParams.joint_inertia_kg_m2);
-τ_exo = sat(τ_cmd, ±wrist_torque_max_nm)·(1 + r·sin(27·θ)), the commanded joint torque through the
-capstan with a once-per-motor-revolution ripple r; a NaN/inf command gives no torque (amplifier off);
+τ_exo = (1 + e)·sat(τ_cmd, ±wrist_torque_max_nm)·(1 + r·sin(27·θ)), the commanded joint torque
+through the capstan with the motor's torque-constant error e and a once-per-motor-revolution ripple r; a NaN/inf command gives no torque (amplifier off);
 τ_c = motor Coulomb friction × 27 (reflected through the capstan); b = device viscous damping;
 τ_human from participant.py (impedance around the participant's intent).
 
@@ -34,6 +34,7 @@ class WristExoskeleton:
         self._ratio = device.capstan_ratio
         self._tmax = device.wrist_torque_max_nm
         self._ripple = params.torque_ripple_fraction
+        self._gain = 1.0 + params.torque_constant_error
         self._coulomb = params.motor_friction_nm * device.capstan_ratio
         self._b = params.joint_viscous_nm_s_per_rad
         self._kh = params.human_stiffness_nm_per_rad
@@ -69,7 +70,7 @@ class WristExoskeleton:
             tc = -tmax
         th = self.theta_rad
         w = self.omega_rad_s
-        tau_exo = tc * (1.0 + self._ripple * sin(self._ratio * th))
+        tau_exo = self._gain * tc * (1.0 + self._ripple * sin(self._ratio * th))
         bh = self._bh
         # human: feed-forward + stiffness about the intent + damping about the planned velocity
         h_explicit = person.tau_ff_nm + self._kh * (person.intent_rad - th) + bh * person.omega_d_rad_s
