@@ -41,15 +41,16 @@ def test_walking_rows_a_stride_at_a_time_equal_the_per_tick_update(seed: int) ->
     for g, ld in ((fast_gait, fast_loads), (slow_gait, slow_loads)):
         g.start(k0 * dt)
         _, in_stance, progress = g.state_at(k0 * dt)
-        ld.update_walking(in_stance, progress)
+        ld.update_walking(in_stance, progress, g.load_variation)
     rows = fast_loads.walking_ticks(fast_gait, k0 + 1, dt)
     for k in range(k0 + 1, k0 + 8000):  # ~6 strides
         _, in_stance, progress = slow_gait.advance(k * dt)
-        slow_loads.update_walking(in_stance, progress)
+        slow_loads.update_walking(in_stance, progress, slow_gait.load_variation)
         assert next(rows) == slow_loads.row
         assert fast_gait.state_at(k * dt) == slow_gait.state_at(k * dt)
     assert fast_gait.heel_strike_times_s == slow_gait.heel_strike_times_s
     assert len(slow_gait.heel_strike_times_s) >= 5
+    assert slow_gait.load_variation != (1.0, 0.0, 0.0)  # the strides did vary
 
 
 def test_stride_fractions_stop_at_the_first_tick_at_or_after_the_heel_strike() -> None:

@@ -52,7 +52,15 @@ def test_motor_velocity_limit_holds_on_a_large_step() -> None:
             fastest = max(fastest, abs(sim.truth.motor_velocity_deg_s[i]))
         prev = now
     assert fastest == pytest.approx(vmax)  # it did saturate
-    assert sim.truth.motor_angle_deg == pytest.approx((200.0, -200.0, 100.0), abs=0.05)
+    # the drums reach their commands, less the drive's static yield under a cable that pulls a digit
+    # into its hard stop: by hand, C_s drum degrees per N·m of cable torque (params.py); the dynamic
+    # yield has died out (2 s ≫ the drive's 0.1 s integral time)
+    _run(sim, 1600, step)
+    tr = sim.truth
+    c_s = sim.params.prosthesis.drive_static_compliance_deg_per_nm
+    for i, cmd in enumerate((200.0, -200.0, 100.0)):
+        assert tr.motor_angle_deg[i] == pytest.approx(cmd - c_s * tr.cable_torque_nm[i], abs=0.05)
+    assert tr.cable_torque_nm[1] == 0.0 and tr.cable_torque_nm[0] > 100.0  # slack below, pulling above
 
 
 def test_motor_servo_settles_a_small_step_without_much_overshoot() -> None:
@@ -82,7 +90,9 @@ def test_cable_stretch_under_toe_load_matches_the_cable_stiffness() -> None:
     sim = make("walking", seed=2)
     k = sim.params.prosthesis.digit_stiffness_nm_per_deg(sim.device)
     play = sim.params.prosthesis.bowden_play_deg
-    mu_beta = sim.params.prosthesis.bowden_capstan_mu_beta
+    pp = sim.params.prosthesis
+    mu_beta_max = pp.bowden_capstan_mu_beta + pp.bowden_mu_routing * math.radians(60.0)  # the knee's swing peak
+    s_b, tau_b = pp.cable_bedding_stretch_deg, pp.cable_bedding_torque_nm
     q = sim.params.sensors.digit_encoder_resolution_deg
     checked = 0
     for _ in range(4000):
@@ -93,13 +103,16 @@ def test_cable_stretch_under_toe_load_matches_the_cable_stiffness() -> None:
         if tau > 40.0:
             checked += 1
             stretch = tr.unstretched_digit_deg[1] - tr.digit_angle_deg[1]
-            band = 0.5 * play + mu_beta * tau / k
-            assert tau / k - band - 1e-9 <= stretch <= tau / k + band + 1e-9
+            band = 0.5 * play + mu_beta_max * tau / k
+            # linear stretch plus the strands' bedding, s_b·(1 − e^{−τ/τ_b}) (by hand from params.py; the
+            # model linearises it about last tick's torque, hence the small slack)
+            want = tau / k + s_b * (1.0 - math.exp(-tau / tau_b))
+            assert want - band - 0.01 <= stretch <= want + band + 0.01
             # the same from the sensors: digit encoder vs the drum's unstretched angle
             unstretched = motor_to_digit_deg(s.motor_angle_deg[1], sim.calibration_digit_deg[1], 0.0,
                                              sim.device.drum_per_digit)
             measured = unstretched - s.digit_angle_deg[1]
-            assert measured == pytest.approx(s.digit_torque_nm[1] / k, abs=band + q + 0.2)
+            assert measured == pytest.approx(want, abs=band + q + 0.2)
             assert measured > 2.0  # tens of N·m stretch the cable by degrees
     assert checked > 100
 
@@ -142,7 +155,7 @@ def test_torque_control_converges_to_the_commanded_digit_torque() -> None:
     dt = sim.device.dt_s
     desired = (25.0, 30.0, 8.0)
     drum = [0.0, 0.0, 0.0]
-    got = []
+    got, measured = [], []
     for k in range(3000):
         s = sim.read()
         for i in range(3):
@@ -150,9 +163,14 @@ def test_torque_control_converges_to_the_commanded_digit_torque() -> None:
         sim.write(command((drum[0], drum[1], drum[2])))
         if k >= 2000:
             got.append(sim.truth.digit_torque_nm)
+            measured.append(s.digit_torque_nm)
+    sp = sim.params.sensors
+    worst = sp.strain_gauge_gain_error_max + sp.strain_gauge_hysteresis_fraction
     for i in range(3):
-        mean = sum(g[i] for g in got) / len(got)
-        assert mean == pytest.approx(desired[i], abs=0.6)
+        mean = sum(g[i] for g in measured) / len(measured)
+        assert mean == pytest.approx(desired[i], abs=0.6)  # the loop closes on what the gauge reads
+        true = sum(g[i] for g in got) / len(got)  # the truth is off by the gauge's error only
+        assert abs(true - desired[i]) <= worst * desired[i] + 1.0
 
 
 def test_digit_angle_stays_within_its_hard_stops() -> None:
@@ -227,7 +245,7 @@ def test_cable_tension_takes_up_the_play_leaving_the_conduit_friction() -> None:
         _run(sim, 200, command((path[-1],) * 3))
         return sim.truth.digit_torque_nm[1]
 
-    low, high = settle([0.0, 2.0]), settle([0.0, 2.5, 2.0])  # drum degrees; ~14 N·m in the frame
+    low, high = settle([0.0, 2.6]), settle([0.0, 3.1, 2.6])  # drum degrees; ~14 N·m in the frame
     pp = SimBackend().params.prosthesis
     sim = SimBackend()
     k = pp.digit_stiffness_nm_per_deg(sim.device)

@@ -56,7 +56,7 @@ def test_heel_gauge_shows_each_heel_strike_sharply(held_walk) -> None:
     for t_hs in sim.truth.true_heel_strike_times_s[:-1]:
         window = [tau for t, tau in heel if t_hs <= t <= t_hs + 0.030 + dt]
         before = [tau for t, tau in heel if t_hs - 0.1 <= t < t_hs]
-        assert max(window) > 15.0
+        assert max(window) > 12.0  # a ~25 N·m loading response, read up to η + the gain error low
         assert max(before) < 3.0
     # the lead's detector thresholds find exactly one rising edge per stride
     g = GaitParams()
@@ -87,9 +87,11 @@ def test_holding_the_ankle_at_neutral_pushes_the_toes_into_the_ground(held_walk)
     sim, rows = held_walk
     mass = sim.params.gait.body_mass_kg
     mid = [ankle_torque_from_digits(r[0].digit_torque_nm) for r in rows if r[2] and 45.0 <= r[1] <= 50.0]
-    assert statistics.fmean(mid) > 1.15 * 1.4 * mass
+    sp = sim.params.sensors
+    low, high = 1.0 - sp.strain_gauge_hysteresis_fraction, 1.0 + sp.strain_gauge_hysteresis_fraction
+    assert statistics.fmean(mid) > 1.15 * 1.4 * mass * low  # gauges read loading up to η low
     caps = sim._loads.ground_caps_nm
-    assert max(max(r[0].digit_torque_nm[1:]) for r in rows) <= caps[1] * 1.03 + 2.0
+    assert max(max(r[0].digit_torque_nm[1:]) for r in rows) <= caps[1] * high * (1 + sp.strain_gauge_gain_error_max) + 2.0
 
 
 def test_ankle_torque_peaks_at_the_normative_moment_when_the_ankle_follows_the_normative_angle() -> None:
@@ -100,7 +102,7 @@ def test_ankle_torque_peaks_at_the_normative_moment_when_the_ankle_follows_the_n
     for _ in range(20000):
         s = sim.read()
         ph = sim.truth.gait_phase_pct
-        torque_at.append((ph, ankle_torque_from_digits(s.digit_torque_nm)))
+        torque_at.append((ph, ankle_torque_from_digits(sim.truth.digit_torque_nm)))  # the true loads
         sim.write(command(normative_drum_command(sim, s)))
     hs = sim.truth.true_heel_strike_times_s
     # the peak of each complete stride, and where it falls
@@ -109,7 +111,7 @@ def test_ankle_torque_peaks_at_the_normative_moment_when_the_ankle_follows_the_n
         stride = [(ph, tau) for t, ph, tau in rows if a <= t < b]
         ph_peak, tau_peak = max(stride, key=lambda x: x[1])
         peaks.append(tau_peak)
-        assert 42.0 <= ph_peak <= 55.0
+        assert 42.0 <= ph_peak <= 57.0  # the shape varies stride to stride (loads.py)
     assert statistics.fmean(peaks) == pytest.approx(1.445 * mass, rel=0.08)
     # net ankle torque ≈ normative over early stance too (heel and toes cancel)
     early = [tau for ph, tau in torque_at if 20.0 <= ph <= 25.0]

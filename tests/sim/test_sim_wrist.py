@@ -33,7 +33,8 @@ def test_a_haptic_torque_deflects_the_wrist_in_its_direction_by_about_tau_over_k
     k_h = WristSimParams().human_stiffness_nm_per_rad
     for tau in (0.5, -0.5, 0.25):
         got = _hold_wrist(tau, motor_noise_sd_deg=0.0)
-        assert got == pytest.approx(math.degrees(tau / k_h), rel=0.12, abs=0.1)
+        gain = 1.0 + WristSimParams().torque_constant_error  # the motor applies (1 + e)·τ_cmd
+        assert got == pytest.approx(math.degrees(gain * tau / k_h), rel=0.12, abs=0.1)
     # a stiffer (more co-contracted) wrist deflects less
     assert _hold_wrist(0.5, motor_noise_sd_deg=0.0, human_stiffness_nm_per_rad=30.0) < 0.6 * _hold_wrist(
         0.5, motor_noise_sd_deg=0.0)
@@ -45,7 +46,8 @@ def test_wrist_torque_saturates_at_the_device_maximum_and_nan_gives_none() -> No
     ripple = sim.params.wrist.torque_ripple_fraction
     for _ in range(200):
         sim.write(command(wrist_nm=5.0))
-        assert 0.0 < sim.truth.wrist_torque_exo_nm <= tmax * (1 + ripple) + 1e-12
+        gain = 1.0 + sim.params.wrist.torque_constant_error
+        assert 0.0 < sim.truth.wrist_torque_exo_nm <= gain * tmax * (1 + ripple) + 1e-12
     sim.write(command(wrist_nm=math.nan))
     assert sim.truth.wrist_torque_exo_nm == 0.0
 

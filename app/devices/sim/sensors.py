@@ -2,9 +2,10 @@
 
 Encoders quantize to their resolution (nearest count): x_meas = q·floor(x/q + 1/2). Each digit
 strain gauge reads
-    τ_meas = q·round(((1 + e_i)·τ_true + o_i + d_i(t) + σ·n) / q)
-with a per-seed gain error e_i (≤ 2 %) and zero offset o_i, a slow zero drift d_i (Ornstein–
-Uhlenbeck, from 0 at taring), white Gaussian noise σ·n and the ADC step q. Per-tick Gaussian numbers come from `NormalStream`: blocks of numpy standard normals,
+    τ_meas = q·round(((1 + e_i)·H(τ_true) + o_i + d_i(t) + σ·n) / q)
+with H a load-proportional hysteresis (a play operator: the reading stays within τ·(1 ± η)), a
+per-seed gain error e_i and zero offset o_i, a slow zero drift d_i (Ornstein–Uhlenbeck, from 0 at
+taring), white Gaussian noise σ·n and the ADC step q. Per-tick Gaussian numbers come from `NormalStream`: blocks of numpy standard normals,
 seeded from the backend's `random.Random(seed)`, scaled in numpy (σ·n is the same IEEE product as
 in Python) and handed out as Python floats by a C iterator — per-tick `random.gauss` costs ~0.5 µs a
 number, a Python method ~70 ns, `next(iterator)` ~20 ns.
@@ -108,6 +109,9 @@ class RigSensors:
         self._drift_b = params.strain_gauge_drift_sd_nm * math.sqrt(1.0 - a * a)
         self._drift_noise: Iterator[tuple[float, float, float]] = itertools.repeat((0.0, 0.0, 0.0))
         """The OU drift's innovations, b·n with b = σ_d·√(1 − a²) (none until `set_drift_noise`)."""
+        self._eta = params.strain_gauge_hysteresis_fraction
+        self.hysteresis_nm = [0.0, 0.0, 0.0]
+        """Each gauge's hysteretic reading of the true load (the play operator's output)."""
         self.drift_nm = [0.0, 0.0, 0.0]
         """Each gauge's zero drift now (starts at 0: the gauges are tared when the session starts)."""
         self._q_digit = params.digit_encoder_resolution_deg
@@ -133,6 +137,15 @@ class RigSensors:
         self.motor_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.torque_nm: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.wrist_deg = 0.0
+
+    def _play(self, r: float, tau: float) -> float:
+        """The hysteretic reading: r kept within τ·(1 ± η) (a play operator of half-width η·|τ|)."""
+        w = self._eta * (tau if tau > 0.0 else -tau)
+        if r < tau - w:
+            return tau - w
+        if r > tau + w:
+            return tau + w
+        return r
 
     def set_drift_noise(self, noise: NormalStream) -> None:
         """The stream the gauges' drift draws from (the backend seeds it after every older stream)."""
@@ -160,6 +173,10 @@ class RigSensors:
         o1 = o1 + x1
         o2 = o2 + x2
         d0, d1, d2 = self._load_true
+        hy = self.hysteresis_nm
+        d0 = hy[0] = self._play(hy[0], d0)
+        d1 = hy[1] = self._play(hy[1], d1)
+        d2 = hy[2] = self._play(hy[2], d2)
         # count / (1/q): 0.05 N·m steps come out as 9.95, not 9.950000000000001
         self.torque_nm = (floor((g0 * d0 + o0 + n0) * iq + 0.5) / iq, floor((g1 * d1 + o1 + n1) * iq + 0.5) / iq,
                           floor((g2 * d2 + o2 + n2) * iq + 0.5) / iq)
