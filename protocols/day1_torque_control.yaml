@@ -17,6 +17,12 @@ description: >
   while walking with less and more plantarflexion torque at push-off. Two 5-minute trials per
   training or testing block.
 
+# k_c of Eq. 1 IDENTIFIED on the benchtop, not copied from the simulator: the loaded-cable test
+# (protocols/benchtop_cable_loading.yaml, `teleop analyze` -> "k_c estimate"), mean over seeds 1-3 of
+# the simulated rig (seeds 1, 2, 3: 0.1453, 0.1473, 0.1503; mean 0.1476) -> 0.148 drum °/N·m. Re-identify on the real rig.
+gains:
+  k_c_deg_per_nm: 0.148
+
 defaults:
   mode: torque
   haptics: true        # torque mode: the wrist virtual spring of Eq. 5

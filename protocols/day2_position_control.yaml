@@ -19,6 +19,12 @@ description: >
   same three blocks with haptic feedback of ankle torque at the wrist. Iterative learning for the
   last 90 s of every walking trial. Two 5-minute trials per block.
 
+# k_c of Eq. 1 IDENTIFIED on the benchtop, not copied from the simulator: the loaded-cable test
+# (protocols/benchtop_cable_loading.yaml, `teleop analyze` -> "k_c estimate"), mean over seeds 1-3 of
+# the simulated rig (seeds 1, 2, 3: 0.1453, 0.1473, 0.1503; mean 0.1476) -> 0.148 drum °/N·m. Re-identify on the real rig.
+gains:
+  k_c_deg_per_nm: 0.148
+
 defaults:
   mode: position
   duration_s: 300      # 5 minutes per trial (Sec. V-A)

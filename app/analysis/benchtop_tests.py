@@ -24,6 +24,8 @@ import json
 import numpy as np
 
 from app.analysis.benchtop_result import BenchtopResult
+from app.analysis.cable import estimate_k_c
+from app.core.params import DeviceParams
 from app.analysis.frequency import FrequencyPoint, bandwidth_hz, bode_arrays, sweep_response
 from app.analysis.static import static_accuracy
 from app.recording.reader import SessionFileError, TrialInfo, read_signals
@@ -48,7 +50,7 @@ ANKLE_POSITION_READS = (*_REFERENCE, "ankle_angle_deg")
 ANKLE_TORQUE_READS = (*_REFERENCE, "digit_torque_nm")
 WRIST_TORQUE_READS = (*_REFERENCE, "benchtop_measured")
 WRIST_STATIC_READS = (*_REFERENCE, "wrist_torque_cmd_nm", "benchtop_measured")
-ANKLE_ACCURACY_READS = (*_REFERENCE, "digit_torque_nm", "benchtop_measured")
+ANKLE_ACCURACY_READS = (*_REFERENCE, "digit_torque_nm", "benchtop_measured", "motor_angle_cmd_deg", "digit_angle_deg")
 """The datasets each analysis reads."""
 
 
@@ -217,11 +219,23 @@ def ankle_torque_accuracy(path: str, info: TrialInfo) -> BenchtopResult:
     for i, name in enumerate(DIGITS):
         err = gauges[rows, i] - known[rows]
         metrics[f"{name}_rms_error_nm"] = float(np.sqrt(np.mean(err * err)))
+    cmd_avg, digit_avg = _steady_means(test, t, [d["motor_angle_cmd_deg"], d["digit_angle_deg"]], info)
+    notes = [f"every gauge sample of the steady-state windows, all three digits (last {avg:g} s of each step)"]
+    try:  # the loaded-cable identification of Eq. 1's k_c (cable.py)
+        fit = estimate_k_c(cmd_avg, digit_avg, gauge_avg, DeviceParams().drum_per_digit)
+    except ValueError as e:
+        notes.append(f"k_c not estimated: {e}")
+    else:
+        metrics["k_c_estimate_deg_per_nm"] = fit.k_c_deg_per_nm
+        for i, name in enumerate(DIGITS):
+            metrics[f"{name}_k_c_estimate_deg_per_nm"] = fit.slope_deg_per_nm[i]
+            metrics[f"{name}_k_c_fit_r_squared"] = fit.r_squared[i]
+        notes.append(f"k_c estimate (Eq. 1, drum °/N·m of gauge torque, {fit.n_steps} steps): {fit.k_c_deg_per_nm:.4f} "
+                     f"(heel {fit.slope_deg_per_nm[0]:.4f}, toes {fit.slope_deg_per_nm[1]:.4f}, "
+                     f"{fit.slope_deg_per_nm[2]:.4f})")
     targets = ((f"RMS measurement error < {ANKLE_TORQUE_PCT:g} % of the largest applied torque "
                 f"({max_known:g} N·m): {acc.rms_error:.2f} N·m = {acc.rms_error_pct_of_max:.1f} %",
                 acc.rms_error_pct_of_max < ANKLE_TORQUE_PCT),)
     keep = np.flatnonzero(rows)[:: max(1, int(rows.sum()) // 2000)]  # a readable scatter
     return BenchtopResult(info, static=acc, units="N·m", metrics=metrics, targets=targets,
-                          static_points=(np.repeat(known[keep], 3), gauges[keep].ravel()),
-                          notes=("every gauge sample of the steady-state windows, all three digits "
-                                 f"(last {avg:g} s of each step)",))
+                          static_points=(np.repeat(known[keep], 3), gauges[keep].ravel()), notes=tuple(notes))

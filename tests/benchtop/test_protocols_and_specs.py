@@ -38,8 +38,9 @@ def _block(mode: str, trajectory: str, extra: str = "") -> str:
 
 
 def test_the_shipped_benchtop_protocols_are_the_papers_tests():
+    # the paper's five Sec. IV tests, plus the loaded-cable test that identifies k_c (an addition)
     assert set(SHIPPED) == {"benchtop_ankle_torque", "benchtop_ankle_position", "benchtop_wrist_torque",
-                            "benchtop_wrist_static", "benchtop_ankle_torque_accuracy"}
+                            "benchtop_wrist_static", "benchtop_ankle_torque_accuracy", "benchtop_cable_loading"}
     torque = load_plan(SHIPPED["benchtop_ankle_torque"]).trials[0]
     position = load_plan(SHIPPED["benchtop_ankle_position"]).trials[0]
     wrist = load_plan(SHIPPED["benchtop_wrist_torque"]).trials[0]

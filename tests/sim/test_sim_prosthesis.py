@@ -32,7 +32,8 @@ def test_at_rest_in_mid_air_digits_sit_at_the_calibration_pose_and_torques_are_n
     for i in range(3):
         mean = sum(t[i] for t in torques) / len(torques)
         assert abs(mean) < 1.0
-        assert max(abs(t[i]) for t in torques) < 3.0
+        # white noise (0.8 N·m SD) plus a per-seed offset: within 5 SD of the noise and 1 N·m
+        assert max(abs(t[i]) for t in torques) < 5.0 * sim.params.sensors.strain_gauge_noise_sd_nm + 1.0
     assert sim.truth.digit_torque_nm == (0.0, 0.0, 0.0)
 
 
@@ -117,13 +118,16 @@ def test_cable_stretch_under_toe_load_matches_the_cable_stiffness() -> None:
     assert checked > 100
 
 
-def test_nominal_k_c_is_the_cable_model() -> None:
+def test_nominal_k_c_is_the_cable_alone_worked_out_by_hand() -> None:
+    # by hand: EA = 4e5 N at r_d = 5 cm is k·r_d² = 1000 N·m/rad = 17.453 N·m per digit degree; one N·m
+    # stretches the cable by 1/17.453° of digit, r_d/r_pm = 2 drum degrees per digit degree:
+    # 2/17.453 = 0.11459 drum °/N·m. (Only the cable: the k_c the walking protocols use is identified
+    # on the benchtop, tests/benchtop/test_kc_identification.py.)
     sim = SimBackend()
-    k = sim.params.prosthesis.digit_stiffness_nm_per_deg(sim.device)
-    assert sim.nominal_k_c_deg_per_nm == pytest.approx(sim.device.drum_per_digit / k)
-    assert cable_compensation_deg_per_nm(sim.params.prosthesis, sim.device) == sim.nominal_k_c_deg_per_nm
-    # a toe's 70 N·m maximum stretches the cable by 3–5° of digit angle
-    assert 3.0 <= 70.0 / k <= 5.0
+    assert sim.nominal_k_c_deg_per_nm == pytest.approx(0.11459, abs=1e-5)
+    assert cable_compensation_deg_per_nm(sim.params.prosthesis, sim.device) == pytest.approx(0.11459, abs=1e-5)
+    # a toe's 70 N·m maximum stretches the cable by 70/17.453 = 4.01° of digit angle (3–5° assumed)
+    assert 70.0 / sim.params.prosthesis.digit_stiffness_nm_per_deg(sim.device) == pytest.approx(4.0107, abs=1e-3)
 
 
 def test_pushing_the_toes_into_the_ground_raises_their_load_by_the_series_stiffness() -> None:

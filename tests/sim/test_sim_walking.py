@@ -57,7 +57,7 @@ def test_heel_gauge_shows_each_heel_strike_sharply(held_walk) -> None:
         window = [tau for t, tau in heel if t_hs <= t <= t_hs + 0.030 + dt]
         before = [tau for t, tau in heel if t_hs - 0.1 <= t < t_hs]
         assert max(window) > 12.0  # a ~25 N·m loading response, read up to η + the gain error low
-        assert max(before) < 3.0
+        assert max(before) < GaitParams().heel_on_nm  # nothing before the strike that could trigger the detector
     # the lead's detector thresholds find exactly one rising edge per stride
     g = GaitParams()
     armed, edges = True, []
@@ -73,12 +73,13 @@ def test_heel_gauge_shows_each_heel_strike_sharply(held_walk) -> None:
 
 
 def test_loads_are_zero_in_swing(held_walk) -> None:
-    _, rows = held_walk
+    sim, rows = held_walk
     swing = [r[0].digit_torque_nm for r in rows if not r[2] and not math.isnan(r[1])]
     for i in range(3):
         assert abs(statistics.fmean(t[i] for t in swing)) < 0.7  # gauge offset and noise only
     # and the truth is exactly zero there
-    assert all(max(abs(x) for x in t) < 3.0 for t in swing)
+    bound = 5.0 * sim.params.sensors.strain_gauge_noise_sd_nm + 1.0  # noise, offset and drift; no load
+    assert all(max(abs(x) for x in t) < bound for t in swing)
 
 
 def test_holding_the_ankle_at_neutral_pushes_the_toes_into_the_ground(held_walk) -> None:

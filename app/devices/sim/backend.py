@@ -258,7 +258,9 @@ class SimBackend(Backend):
 
     @property
     def nominal_k_c_deg_per_nm(self) -> float:
-        """k_c of Eq. 1 that exactly compensates this simulator's cable stretch (drum °/N·m)."""
+        """k_c of Eq. 1 for the cable's linear stretch alone (drum °/N·m): what a controller would copy
+        from the simulator's cable (an oracle). The rig also yields in its drive and bedding cable, so
+        the walking protocols use the k_c the loaded-cable benchtop test identifies instead."""
         return cable_compensation_deg_per_nm(self.params.prosthesis, self.device)
 
     @property

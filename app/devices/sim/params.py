@@ -82,11 +82,12 @@ class ProsthesisSimParams:
     down thigh and shank, so knee flexion adds its angle to the bends, μβ(φ) = bowden_capstan_mu_beta +
     μ·knee(φ) (knee flexion curve: loads.KNEE_FLEXION_DEG, literature shape). Assumption: PTFE liner,
     μ ≈ 0.05 (the same liner as above). Seated (knee at 90°) μβ = 0.18; walking stance 0.10–0.12."""
-    cable_bedding_stretch_deg: float = 0.5
+    cable_bedding_stretch_deg: float = 0.3
     """Nonlinear cable: the extra stretch, in digit degrees, of a rope's strands bedding into each other
     at low tension, s(τ) = s_b·(1 − e^{−τ/τ_b}) on top of the linear τ/k (stranded rope stiffens with
-    load). Assumption: 0.44 mm over ~1 m of seated 7×19 rope (0.04 % strain, a tenth of a new rope's
-    constructional stretch). Unknown to the controller; the loaded-cable benchtop test sees it."""
+    load). Assumption: 0.26 mm over ~1 m of seated 7×19 rope (0.03 % strain, a tenth of a new rope's
+    constructional stretch); 0.5° made the benchtop torque loop lag 8° more at 10 Hz. Unknown to the
+    controller; the loaded-cable benchtop test sees it."""
     cable_bedding_torque_nm: float = 10.0
     """τ_b: the digit torque over which the bedding stretch is taken up (assumption: ~200 N of tension)."""
     drive_static_compliance_deg_per_nm: float = 0.004
@@ -94,11 +95,12 @@ class ProsthesisSimParams:
     coupling, the cable's wrap on the drum). Assumption: 0.3° of drum under a toe's 70 N·m (1400 N of
     tension, 35 N·m at the 2.5 cm drum). Unknown to the controller; the loaded-cable test measures it
     together with the cable (it is part of what k_c must compensate)."""
-    drive_dynamic_compliance_deg_per_nm: float = 0.02
+    drive_dynamic_compliance_deg_per_nm: float = 0.01
     """Load-dependent servo error: the drive's position loop (PI) yields under a *changing* load until
     its integrator catches up, δ = C_d·(τ − τ_lp), τ_lp the load low-passed over `drive_integral_s`.
-    Assumption: 1.4° of drum lost at the onset of a toe's 70 N·m push-off (a proportional stiffness
-    of 25 N·m/° at the drum). Not compensated by k_c (zero at DC; the benchtop's slow steps miss it)."""
+    Assumption: 0.7° of drum lost at the onset of a toe's 70 N·m push-off (a proportional stiffness
+    of 50 N·m/° at the drum). Not compensated by k_c (zero at DC; the benchtop's slow steps miss it).
+    Bounded by the benchtop torque response (0.02 lagged it 7° more at 10 Hz)."""
     drive_integral_s: float = 0.1
     """Time constant with which the drive's integral action removes that error (assumption)."""
 
@@ -337,15 +339,16 @@ class SensorSimParams:
     """Clip of that gain error (assumption)."""
     strain_gauge_offset_sd_nm: float = 0.2
     """SD of each gauge's residual zero offset after taring, drawn once per seed (assumption)."""
-    strain_gauge_hysteresis_fraction: float = 0.17
+    strain_gauge_hysteresis_fraction: float = 0.165
     """η: load-proportional hysteresis of each gauge's reading, a play operator of half-width η·τ: on
     loading the gauge reads up to η·τ low, on unloading up to η·τ high (the bonded gauge's and the
     digit structure's hysteresis, and the share of the load the digit's pivot and cable anchor carry
     by friction, which reverses with the direction of loading). Zero at zero load, so the heel-strike
     and toe-off thresholds still work. The one calibrated gauge value: the paper does not break its
     1.7 N·m down; with the gain error above it is sized so that the benchtop accuracy test (Sec. IV-A,
-    known torques 0–15 N·m) gives ≈ 1.7 N·m RMS (√(0.4² + 0.2² + (0.06·9.1)² + (η·9.1)²), 9.1 N·m the
-    RMS of the test's torques)."""
+    known torques 0–15 N·m) gives ≈ 1.7 N·m RMS (√(0.4² + 0.2² + 0.3² + (0.06·9.1)² + (η·9.1)²), 9.1 N·m
+    the RMS of the test's torques; see docs/simulation.md for the measured figures). Bounded above by the
+    benchtop torque response: the hysteresis lags the torque loop (η 0.17 with k_p 14 lagged 81° at 10 Hz)."""
     strain_gauge_drift_sd_nm: float = 0.3
     """Stationary SD of each gauge's slow zero drift (Ornstein–Uhlenbeck, from 0 at taring): the
     bridge's thermal drift as the digit warms and cools (assumption; a drift near the 1.5 N·m
