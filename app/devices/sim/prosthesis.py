@@ -103,9 +103,9 @@ class ProsthesisEmulator:
         """u: the digit angle the drum's cable would give with no stretch and no friction."""
         return self.digit0_deg[i] + self.drum_deg[i] * self._drum_to_digit
 
-    def step(self, cmd_deg: Triple, ground: tuple[Triple, Triple, tuple[bool, bool, bool]]) -> None:
+    def step(self, cmd_deg: Triple, ground: tuple[Triple, Triple, tuple[bool, bool, bool], float]) -> None:
         """Advance one tick: motor drums under the held command, then the digits' equilibrium with the
-        ground row (S, ψ_n, contact) of loads.py; `_digit` is the physics of one digit."""
+        ground row (S, ψ_n, contact, μβ) of loads.py; `_digit` is the physics of one digit."""
         hold = self.drum_cmd_deg
         c0, c1, c2 = cmd_deg
         c = c0 + c1 + c2  # finite unless a command is NaN or ±inf (or the sum overflows: sorted out below)
