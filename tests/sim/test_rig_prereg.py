@@ -26,6 +26,14 @@ Predictions (paper figures in brackets):
   R7  Sec. IV benchtop protocols: strain-gauge RMS measurement error within 1.2-2.2 N m [1.7],
       wrist static torque RMS error within 0.02-0.04 N m [0.0305] with R^2 > 0.99 [0.992].
 Several seeds each (walking: SEEDS; benchtop: BENCH_SEEDS).
+
+RESULT of the first run (compiled build, after the rig was built; the predictions above are unchanged,
+the failures are marked `xfail(strict=True)` with what was measured, so a rig that meets them turns
+them into errors to be unmarked): R3, R5, R7 held for every seed; R6 held for seed 31 only;
+R1, R2, R4 FAILED — the rig's remaining error repeats every stride and the ILC removes it:
+  R1 last-30-s ankle error 0.15-0.18 deg (predicted 0.4-1.6); R2 per-cycle SD 0.013-0.024 deg
+  (predicted >= 0.1); R4 a 30 % low k_c raised the pre-learning error by 0.022 and 0.045 deg
+  (predicted > 0.05); R6 seed 32: +26.5 % (predicted 10-25 %).
 """
 
 from __future__ import annotations
@@ -113,12 +121,14 @@ def test_the_walking_trials_are_the_shipped_testing_trials() -> None:
     assert len(day1) == 2 and {t.mode for t in day1} == {"torque"}
 
 
+@pytest.mark.xfail(strict=True, reason="prediction failed when run: 0.15-0.18 deg (predicted 0.4-1.6 deg)")
 @pytest.mark.parametrize(("seed", "index"), _day2_cases())
 def test_R1_day2_ankle_error_with_learning_is_0_4_to_1_6_deg(seed: int, index: int) -> None:
     _, last = ankle_errors(seed, index)
     assert 0.4 <= last.mean() <= 1.6
 
 
+@pytest.mark.xfail(strict=True, reason="prediction failed when run: SD 0.013-0.024 deg (predicted >= 0.1 deg)")
 @pytest.mark.parametrize(("seed", "index"), _day2_cases())
 def test_R2_day2_per_cycle_sd_is_at_least_0_1_deg(seed: int, index: int) -> None:
     _, last = ankle_errors(seed, index)
@@ -131,6 +141,7 @@ def test_R3_learning_lowers_the_error_by_at_least_1_3x(seed: int, index: int) ->
     assert before.mean() >= 1.3 * last.mean()
 
 
+@pytest.mark.xfail(strict=True, reason="prediction failed when run: +0.022 and +0.045 deg (predicted > 0.05 deg)")
 @pytest.mark.parametrize("seed", SEEDS)
 def test_R4_a_30_pct_k_c_error_raises_the_error_before_learning(seed: int) -> None:
     good, _ = ankle_errors(seed, 0)
@@ -147,7 +158,8 @@ def test_R5_day1_torque_error_is_4_to_17_pct_of_peak(seed: int) -> None:
         assert 4.0 <= pct <= 17.0
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", [31, pytest.param(32, marks=pytest.mark.xfail(
+    strict=True, reason="prediction failed when run: +26.5 % (predicted 10-25 %)"))])
 def test_R6_peak_torque_rises_10_to_25_pct_from_less_to_more_plantarflexion(seed: int) -> None:
     peaks = {traj: peak for _, peak, traj in (torque_errors(seed, 0), torque_errors(seed, 1))}
     assert set(peaks) == {"less_plantarflexion", "more_plantarflexion"}
