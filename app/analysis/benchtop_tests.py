@@ -25,9 +25,9 @@ import numpy as np
 
 from app.analysis.benchtop_result import BenchtopResult
 from app.analysis.cable import estimate_k_c
-from app.core.params import DeviceParams
 from app.analysis.frequency import FrequencyPoint, bandwidth_hz, bode_arrays, sweep_response
 from app.analysis.static import static_accuracy
+from app.core.params import DeviceParams
 from app.recording.reader import SessionFileError, TrialInfo, read_signals
 
 TRACE_HZ = 6.0

@@ -36,7 +36,12 @@ import numpy as np
 from app.core.kinematics import ankle_to_digits
 from app.core.params import DeviceParams, Fit
 from app.devices.sim.gait import GaitSchedule
-from app.devices.sim.normative import ANKLE_ANGLE_DEG, ANKLE_ANGLE_SD_DEG, ANKLE_MOMENT_NM_PER_KG, ANKLE_MOMENT_SD_NM_PER_KG
+from app.devices.sim.normative import (
+    ANKLE_ANGLE_DEG,
+    ANKLE_ANGLE_SD_DEG,
+    ANKLE_MOMENT_NM_PER_KG,
+    ANKLE_MOMENT_SD_NM_PER_KG,
+)
 from app.devices.sim.params import GaitSimParams, PostureSimParams, ProsthesisSimParams
 from app.devices.sim.sensors import NormalStream
 
@@ -229,10 +234,10 @@ class GroundLoads:
         h, t, ts, nh, nl, nm, ph, pl, pm, mu = self._arrays
         toe = (t[b] * a + zs * ts[b]).tolist()
         contact = [_ALL_CONTACT] * n_heel + [_TOES_CONTACT] * (n_stance - n_heel)
-        rows: list[GroundRow] = list(zip(zip((h[b] * a).tolist(), toe, toe),
+        rows: list[GroundRow] = list(zip(zip((h[b] * a).tolist(), toe, toe, strict=True),
                                          zip((nh[b] + zp * ph[b]).tolist(), (nl[b] + zp * pl[b]).tolist(),
-                                             (nm[b] + zp * pm[b]).tolist()),
-                                         contact, mu[b].tolist()))
+                                             (nm[b] + zp * pm[b]).tolist(), strict=True),
+                                         contact, mu[b].tolist(), strict=True))
         if n_stance:
             nominal_deg = rows[-1][1]
         rows += [(_ZERO, nominal_deg, _NO_CONTACT, self.mu_beta_swing)] * (len(frac) - n_stance)
