@@ -83,7 +83,7 @@ def main() -> int:
     try:
         from app import __version__
         from app.recording.recorder import SessionMeta, SessionRecorder
-        from app.recording.sink import RecorderSink
+        from app.recording.sink import RecorderSink, sensor_packings
         from app.runtime.session import now_iso
 
         with tempfile.TemporaryDirectory() as tmp:
@@ -93,7 +93,7 @@ def main() -> int:
                                realtime_priority="virtual")
             rec = SessionRecorder.create(tmp, meta)
             t2 = time.process_time()
-            simulate(spec, seed=1, sink=RecorderSink(rec))
+            simulate(spec, seed=1, sink=RecorderSink(rec, packings=sensor_packings(SimBackend(seed=1, device=spec.device))))
             rec.close()
             rec_wall = time.process_time() - t2
     except ImportError as err:  # recorder not available

@@ -25,10 +25,10 @@ from app.compiled import use_fresh_build  # noqa: E402
 
 use_fresh_build()
 
-from app.devices.sim.backend import SimBackend  # noqa: E402,F401 - imported before timing (scipy)
+from app.devices.sim.backend import SimBackend  # noqa: E402 - imported before timing (scipy)
 from app.recording.recorder import SessionRecorder  # noqa: E402
 from app.recording.records import SessionMeta  # noqa: E402
-from app.recording.sink import RecorderSink  # noqa: E402
+from app.recording.sink import RecorderSink, sensor_packings  # noqa: E402
 from app.runtime.dryrun import simulate, walking_spec  # noqa: E402
 from app.runtime.memory import NullSink  # noqa: E402
 
@@ -66,6 +66,7 @@ def main() -> int:
 
     print(f"hot path: {app.compiled.STATUS[1]}")
     print(f"trial: {args.mode} walking, {args.seconds:.0f} s simulated, {args.repeat} alternating runs each")
+    packings = sensor_packings(SimBackend(seed=1, device=spec.device))  # as `teleop run` stores them
     base_cpu, base_wall = [], []
     results: dict[int, tuple[list[float], list[float], int]] = {i: ([], [], 0) for i in range(len(configs))}
     with tempfile.TemporaryDirectory() as tmp:
@@ -79,7 +80,7 @@ def main() -> int:
                                              fsync=False, gzip_level=cfg["level"], threads=cfg["threads"],
                                              min_block_rows=cfg["chunk"],
                                              max_block_rows=max(16000, cfg["chunk"]))
-                cpu, wall, ticks = run(spec, RecorderSink(rec))
+                cpu, wall, ticks = run(spec, RecorderSink(rec, packings=packings))
                 cpus, walls, _ = results[i]
                 cpus.append(cpu / ticks)
                 walls.append(wall / ticks)

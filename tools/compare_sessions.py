@@ -11,9 +11,15 @@ differs. Datasets only one file has are listed, not counted as differences (a ne
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from app.recording.packing import EXACT_SUFFIX  # noqa: E402
+from app.recording.reader import read_column  # noqa: E402
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -40,11 +46,14 @@ def compare(path_a: str, path_b: str) -> list[str]:
         for name in sorted(ga):
             a, b = ga[name], gb[name]
             for d in sorted(set(a) | set(b)):
+                if d.endswith(EXACT_SUFFIX):
+                    continue  # part of its column (read_column)
                 if d not in a or d not in b:
                     print(f"note: {name}/{d} only in {'B' if d not in a else 'A'}")
                     continue
                 n_a, n_b = int(a.attrs.get("n_rows", a[d].shape[0])), int(b.attrs.get("n_rows", b[d].shape[0]))
-                x, y = (a[d][()], b[d][()]) if d == "events" else (a[d][:n_a], b[d][:n_b])
+                # 1 kHz columns as the reader returns them: packed counts unpacked (format 3)
+                x, y = (a[d][()], b[d][()]) if d == "events" else (read_column(a, d, 0, n_a), read_column(b, d, 0, n_b))
                 if not _same(x, y):
                     problems.append(f"{name}/{d} differs")
     return problems

@@ -4,14 +4,16 @@ and its trial writer (docs/recording_format.md)."""
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from app.recording.records import EVENTS_DATASET
-from app.recording.schema import COLUMNS
+from app.recording.packing import EXACT_SUFFIX, Packing
+from app.recording.records import EVENTS_DATASET, TrialAttrs
+from app.recording.schema import BY_NAME, COLUMNS, column_units
 
 EVENT_DTYPE = np.dtype(
     [("t_s", "<f8"), ("kind", h5py.string_dtype("utf-8")), ("detail", h5py.string_dtype("utf-8"))]
@@ -87,8 +89,56 @@ def fsync_path(path: Path) -> None:
 
 def cut_to_commit(g: h5py.Group) -> None:
     """Shrink a crashed trial's datasets to its committed `n_rows` / `n_events`."""
-    counts = {col.name: int(g.attrs.get("n_rows", 0)) for col in COLUMNS}
+    counts = {name: int(g.attrs.get("n_rows", 0)) for col in COLUMNS for name in (col.name, col.name + EXACT_SUFFIX)}
     counts[EVENTS_DATASET] = int(g.attrs.get("n_events", 0))
     for name, n in counts.items():
         if name in g and g[name].shape[0] != n:
             g[name].resize(n, axis=0)
+
+
+def add_trial_datasets(g: h5py.Group, attrs: TrialAttrs, chunk_rows: int, gzip_level: int,
+                       links: dict[str, str], packings: dict[str, Packing]) -> None:
+    """Every 1 kHz dataset of a new trial group (empty, extensible, chunks of `chunk_rows`), the
+    `links` as hard links, the `packings` as int32 counts with their `.exact` companions."""
+    gzip = {"compression": "gzip", "compression_opts": gzip_level} if gzip_level else {}
+    for col in COLUMNS:
+        if col.name in links:
+            continue
+        shape = (0,) if col.width == 1 else (0, col.width)
+        common = {"maxshape": (None, *shape[1:]), "chunks": (chunk_rows, *shape[1:])}
+        packing = packings.get(col.name)
+        if col.kind == "bool":
+            kind = {"dtype": np.uint8, "fillvalue": 0, **gzip}
+        elif packing is not None:
+            kind = {"dtype": np.int32, "fillvalue": 0, "shuffle": bool(gzip), **gzip}
+        else:
+            kind = {"dtype": "<f8", "fillvalue": math.nan, "shuffle": bool(gzip), **gzip}
+        d = g.create_dataset(col.name, shape, **common, **kind)
+        d.attrs["units"] = column_units(col, attrs.x_axis, attrs.mode)
+        d.attrs["description"] = col.description
+        if packing is not None:
+            d.attrs.update(packing.attrs())
+            d.attrs["description"] = f"{col.description} (as the rig's counts: {packing.formula()})"
+            x = g.create_dataset(col.name + EXACT_SUFFIX, shape, **common, dtype="<f8", fillvalue=math.nan,
+                                 shuffle=bool(gzip), **gzip)
+            x.attrs["units"] = d.attrs["units"]
+            x.attrs["description"] = (f"{col.name} as float64 in the chunks its counts could not hold "
+                                      "exactly (none are normally stored; unwritten chunks read as NaN)")
+    for alias, source in links.items():
+        g[alias] = g[source]  # a hard link: one dataset, two names
+        col = BY_NAME[source]
+        g[source].attrs["description"] = f"{col.description}; `{alias}` is this dataset too in this trial"
+    ev = g.create_dataset(EVENTS_DATASET, (0,), maxshape=(None,), dtype=EVENT_DTYPE, chunks=(EVENT_CHUNK_ROWS,))
+    ev.attrs["description"] = "the trial's events in order: time since trial start, kind, detail"
+
+
+def check_links(links: dict[str, str], packings: dict[str, Packing]) -> None:
+    """RecorderError unless every link joins two row-schema columns of one shape and only floats are packed."""
+    for alias, source in links.items():
+        a, b = BY_NAME.get(alias), BY_NAME.get(source)
+        if a is None or b is None or a.width != b.width or a.kind != b.kind or source in links or alias in packings:
+            raise RecorderError(f"link {alias} -> {source}: both must be row-schema columns of one width and "
+                                "kind, the source not itself a link, the link not packed")
+    for name in packings:
+        if name not in BY_NAME or BY_NAME[name].kind != "f8":
+            raise RecorderError(f"packing for {name}: only float columns of the row schema can be packed")

@@ -28,11 +28,12 @@ import numpy as np
 
 from app.core.vocabulary import TrialStatus
 from app.recording.liveness import writer_alive, writer_identity
+from app.recording.packing import EXACT_SUFFIX, Packing
 from app.recording.records import EVENTS_DATASET, FORMAT_NAME, FORMAT_VERSION, FORMAT_VERSIONS, TRIALS_GROUP
 from app.recording.schema import BOOL_COLUMNS, COLUMNS
 from app.recording.session_info import Event, SessionInfo, TrialInfo, TrialSignals, as_int
 
-__all__ = ["Event", "SessionFileError", "SessionInfo", "TrialInfo", "TrialSignals", "group_number",
+__all__ = ["Event", "SessionFileError", "SessionInfo", "TrialInfo", "TrialSignals", "group_number", "read_column",
            "read_events", "read_session", "read_signals", "read_trial", "resume_point", "writer_alive",
            "writer_identity"]
 
@@ -172,7 +173,7 @@ def _trial_info(g: h5py.Group, alive: bool) -> TrialInfo:
         ilc_on_at_s=_float(_attr(g, "ilc_on_at_s", math.nan)),
         late_ticks=as_int(_attr(g, "late_ticks", 0), 0),
         benchtop_json=str(_attr(g, "benchtop_json", "")),
-        datasets=tuple(sorted(k for k, v in g.items() if isinstance(v, h5py.Dataset))),
+        datasets=tuple(sorted(k for k, v in g.items() if isinstance(v, h5py.Dataset) and not k.endswith(EXACT_SUFFIX))),
         event_counts=_event_counts(g, n_events),
     )
 
@@ -229,6 +230,26 @@ def _as_array(name: str, raw: np.ndarray) -> np.ndarray:
     return raw.astype(bool) if name in _BOOL_COLUMNS else np.asarray(raw, dtype=float)
 
 
+def read_column(g: h5py.Group, name: str, start: int, stop: int) -> np.ndarray:
+    """Rows [start, stop) of a dataset as the trial loop produced them: flags as bool, floats as
+    float64, a packed sensor column (int32 counts, packing.py) unpacked, with the float64 values of
+    the chunks its `.exact` companion holds."""
+    ds = g[name]
+    packing = Packing.from_attrs(ds.attrs) if ds.dtype.kind in "iu" and name not in _BOOL_COLUMNS else None
+    if packing is None:
+        return _as_array(name, ds[start:stop])
+    values = packing.unpack(ds[start:stop])
+    exact = g.get(name + EXACT_SUFFIX)
+    if isinstance(exact, h5py.Dataset):
+        dsid, rows = exact.id, exact.chunks[0]
+        for i in range(dsid.get_num_chunks()):
+            r0 = int(dsid.get_chunk_info(i).chunk_offset[0])
+            lo, hi = max(r0, start), min(r0 + rows, stop)
+            if lo < hi:
+                values[lo - start : hi - start] = exact[lo:hi]
+    return values
+
+
 def read_signals(
     path: PathLike,
     trial: TrialInfo | str,
@@ -263,7 +284,7 @@ def read_signals(
             ds = g[name]
             if ds.shape[0] < n:
                 raise SessionFileError(f"trial {label}: dataset {name} has {ds.shape[0]} rows, expected {n}")
-            signals[name] = _as_array(name, ds[start:n])
+            signals[name] = read_column(g, name, start, n)
     return TrialSignals(start, first, last, time_all[start:], signals)
 
 

@@ -47,6 +47,8 @@ from app.recording.h5layout import (  # noqa: F401 - the layout's constants, re-
     LIBVER,
     MAX_BLOCK_ROWS,
     RecorderError,
+    add_trial_datasets,
+    check_links,
     attr_int,
     close_quietly,
     create_file,
@@ -66,7 +68,7 @@ from app.recording.records import (
     TrialAttrs,
     now_iso,
 )
-from app.recording.schema import COLUMNS, column_units
+from app.recording.packing import Packing
 from app.recording.trial_writer import TrialWriter
 
 
@@ -209,7 +211,7 @@ class SessionRecorder:
             f.attrs["session_status"] = RUNNING
             f.attrs["writer"] = writer_identity()
             if attr_int(f, "format_version") < FORMAT_VERSION:
-                f.attrs["format_version"] = FORMAT_VERSION  # new groups are version 2; old ones still read
+                f.attrs["format_version"] = FORMAT_VERSION  # new groups are the current version; old ones still read
             rec._flush()
         except (RecorderError, *_SEVERITY) as exc:
             rec._abandon()
@@ -222,33 +224,28 @@ class SessionRecorder:
 
     # ---- trials -----------------------------------------------------------------------------
 
-    def begin_trial(self, attrs: TrialAttrs) -> TrialWriter:
-        """Create the trial's group (status `running`) and return its writer."""
+    def begin_trial(self, attrs: TrialAttrs, links: dict[str, str] | None = None,
+                    packings: dict[str, Packing] | None = None) -> TrialWriter:
+        """Create the trial's group (status `running`) and return its writer.
+
+        `links`: {column: column it always equals} in this trial (`display_x` is `gait_phase_pct` in a
+        gait trial): stored once, the name a hard link (the writer checks every block). `packings`:
+        {sensor column: how the rig makes it from counts}: stored as int32 counts (packing.py)."""
         f = self._file()
         if self._trial is not None:
             key = self._trial.attrs.key
             raise RecorderError(f"trial {key} is still being recorded; end it before beginning {attrs.key}")
         if self.disk_full or self.broken:
             raise RecorderError(f"{self.path}: cannot begin trial {attrs.key}: {self.disk_full or self.broken}")
+        links, packings = dict(links or {}), dict(packings or {})
+        check_links(links, packings)
         name = f"/{TRIALS_GROUP}/{self._next_number:03d}_{_safe_name(attrs.block)}__{_safe_name(attrs.trial)}"
         try:
             g = f.create_group(name)
             g.attrs.update(attrs.group_attrs())
             g.attrs.update({"status": RUNNING, "reason": "", "duration_s": 0.0, "late_ticks": 0, "notes": "",
                             "n_rows": 0, "n_events": 0, "start_time": now_iso(), "chunk_rows": self.chunk_rows})
-            gzip = {"compression": "gzip", "compression_opts": self.gzip_level} if self.gzip_level else {}
-            for col in COLUMNS:
-                shape = (0,) if col.width == 1 else (0, col.width)
-                if col.kind == "bool":
-                    kind = {"dtype": np.uint8, "fillvalue": 0, **gzip}
-                else:
-                    kind = {"dtype": "<f8", "fillvalue": math.nan, "shuffle": bool(gzip), **gzip}
-                d = g.create_dataset(col.name, shape, maxshape=(None, *shape[1:]),
-                                     chunks=(self.chunk_rows, *shape[1:]), **kind)
-                d.attrs["units"] = column_units(col, attrs.x_axis, attrs.mode)
-                d.attrs["description"] = col.description
-            ev = g.create_dataset(EVENTS_DATASET, (0,), maxshape=(None,), dtype=EVENT_DTYPE, chunks=(EVENT_CHUNK_ROWS,))
-            ev.attrs["description"] = "the trial's events in order: time since trial start, kind, detail"
+            add_trial_datasets(g, attrs, self.chunk_rows, self.gzip_level, links, packings)
         except _SEVERITY as exc:
             if not is_enospc(exc):
                 raise
@@ -256,7 +253,7 @@ class SessionRecorder:
             raise DiskFull(f"{self.path}: {self.disk_full}") from None
         self._flush()
         self._next_number += 1
-        self._trial = TrialWriter(self, g, attrs)
+        self._trial = TrialWriter(self, g, attrs, links)
         return self._trial
 
     def set_session_status(self, status: str) -> None:

@@ -14,10 +14,12 @@ from app.core.vocabulary import FINAL_TRIAL_STATUSES, TrialStatus
 from app.core.vocabulary import SESSION_STATUSES as _SESSION_STATUSES
 
 FORMAT_NAME = "teleop-session"
-FORMAT_VERSION = 2
-"""2: chunks compressed (gzip + shuffle), flags as uint8, fill-only chunks not stored; 1: uncompressed,
-flags as an HDF5 enum (bool). The reader reads both."""
-FORMAT_VERSIONS = (1, 2)
+FORMAT_VERSION = 3
+"""3: as 2, and a trial may store sensor columns as the rig's int32 counts (`scale_factor` or
+`counts_per_unit`, `add_offset`; app/recording/packing.py) and a column equal to another by
+construction as a hard link to it (`display_x`); 2: chunks compressed (gzip + shuffle), flags as uint8,
+fill-only chunks not stored; 1: uncompressed, flags as an HDF5 enum (bool). The reader reads all three."""
+FORMAT_VERSIONS = (1, 2, 3)
 TRIALS_GROUP = "trials"
 EVENTS_DATASET = "events"
 

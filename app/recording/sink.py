@@ -7,6 +7,7 @@ import json
 from collections.abc import Callable
 
 from app.protocol.spec import TrialSpec
+from app.recording.packing import Packing
 from app.recording.recorder import SessionRecorder, TrialAttrs, TrialWriter
 from app.runtime.stream import HeelStrike, IlcOn, Record, RowWriter, Safety, SessionEnd, TrialEnd, TrialStart
 
@@ -32,15 +33,40 @@ def trial_attrs(index: int, spec: TrialSpec) -> TrialAttrs:
         trajectory_json=trajectory_json(spec.trajectory))
 
 
+def derived_links(spec: TrialSpec) -> dict[str, str]:
+    """Columns the trial loop makes equal to another (app/runtime/trial.py): the display's x is the
+    percent gait of a gait trial and the percent stance of a stance trial, stored once."""
+    source = {"gait": "gait_phase_pct", "stance": "stance_phase_pct"}.get(str(spec.x_axis))
+    return {"display_x": source} if source else {}
+
+
+def sensor_packings(backend: object) -> dict[str, Packing]:
+    """The sensor columns the simulated rig makes from whole counts (app/devices/sim/sensors.py:
+    encoders `q·n`, strain gauges `n / (1/q)`), to be stored as those counts; {} for other backends.
+
+    The writer checks every chunk bit for bit, so a wrong entry here costs space, never data."""
+    sensors = getattr(getattr(backend, "params", None), "sensors", None)
+    device = getattr(backend, "device", None)
+    try:
+        return {"wrist_angle_deg": Packing(scale_factor=float(device.wrist_encoder_resolution_deg)),  # type: ignore[union-attr]
+                "digit_angle_deg": Packing(scale_factor=float(sensors.digit_encoder_resolution_deg)),  # type: ignore[union-attr]
+                "motor_angle_deg": Packing(scale_factor=float(sensors.motor_encoder_resolution_deg)),  # type: ignore[union-attr]
+                "digit_torque_nm": Packing(counts_per_unit=1.0 / float(sensors.strain_gauge_resolution_nm))}  # type: ignore[union-attr]
+    except (AttributeError, TypeError, ValueError, ZeroDivisionError):
+        return {}
+
+
 class RecorderSink:
     """One trial group per TrialStart … TrialEnd; the rows go straight to the open `TrialWriter`.
 
     `trial_extras`: a callable giving more trial attributes at each trial's end (the UDP link's
-    `link_stats`)."""
+    `link_stats`). `packings`: sensor columns stored as the rig's counts (`sensor_packings`)."""
 
     def __init__(self, recorder: SessionRecorder,
-                 trial_extras: Callable[[], dict[str, float]] | None = None) -> None:
+                 trial_extras: Callable[[], dict[str, float]] | None = None,
+                 packings: dict[str, Packing] | None = None) -> None:
         self.recorder = recorder
+        self.packings = dict(packings or {})
         self.trial_extras = trial_extras
         self.tw: TrialWriter | None = None
         self.notes: dict[int, str] = {}
@@ -52,7 +78,8 @@ class RecorderSink:
 
     def record(self, rec: Record) -> None:
         if isinstance(rec, TrialStart):
-            self.tw = self.recorder.begin_trial(trial_attrs(rec.index, rec.spec))
+            self.tw = self.recorder.begin_trial(trial_attrs(rec.index, rec.spec), derived_links(rec.spec),
+                                                self.packings)
             self.tw.event(0.0, "trial_start", rec.spec.key)
             self._ilc_on = False
         elif self.tw is None:

@@ -13,6 +13,7 @@ import numpy as np
 from app.recording import diskspace
 from app.recording.diskspace import is_enospc
 from app.recording.h5layout import EVENT_DTYPE, SEVERITY, RecorderError
+from app.recording.packing import EXACT_SUFFIX, Packing
 from app.recording.records import EVENTS_DATASET, TRIAL_STATUSES, TrialAttrs
 from app.recording.schema import COLUMN_OFFSETS, COLUMNS, ROW_FIELDS, ROW_LEN
 
@@ -31,32 +32,34 @@ def _append(d: h5py.Dataset, n0: int, values: np.ndarray) -> None:
 
 def _encode(values: np.ndarray, shuffle: bool, level: int) -> bytes | None:
     """One chunk as HDF5's filter pipeline (shuffle, then deflate) would store it; None when it holds
-    only the fill value (NaN for floats, 0 for flags): such a chunk is not written."""
-    if shuffle:
-        if np.isnan(values).all():
-            return None
+    only the fill value (NaN for floats, 0 for flags and counts): such a chunk is not written."""
+    if np.isnan(values).all() if values.dtype.kind == "f" else not values.any():
+        return None
+    if shuffle and values.dtype.itemsize > 1:
         raw = values.view(np.uint8).reshape(-1, values.dtype.itemsize).T.tobytes()
     else:
-        if not values.any():
-            return None
         raw = values.tobytes()
     return zlib.compress(raw, level) if level else raw
 
 
 class _Column:
-    """One dataset of the trial as the writer sees it."""
+    """One dataset of the trial as the writer sees it (a packed sensor column also has its `.exact`)."""
 
-    __slots__ = ("name", "dsid", "lo", "hi", "width", "flag", "fill")
+    __slots__ = ("name", "dsid", "lo", "hi", "width", "flag", "fill", "packing", "exact_dsid")
 
-    def __init__(self, name: str, d: h5py.Dataset, lo: int, width: int, flag: bool) -> None:
+    def __init__(self, name: str, g: h5py.Group, lo: int, width: int, flag: bool) -> None:
+        d = g[name]
         self.name, self.dsid, self.lo, self.hi, self.width, self.flag = name, d.id, lo, lo + width, width, flag
         self.fill = 0 if flag else math.nan
+        self.packing = None if flag else Packing.from_attrs(d.attrs)
+        self.exact_dsid = g[name + EXACT_SUFFIX].id if self.packing is not None else None
 
 
 class TrialWriter:
     """Appends one trial's rows and events; `end` closes the trial."""
 
-    def __init__(self, rec: SessionRecorder, group: h5py.Group, attrs: TrialAttrs) -> None:
+    def __init__(self, rec: SessionRecorder, group: h5py.Group, attrs: TrialAttrs,
+                 links: dict[str, str] | None = None) -> None:
         self.rec = rec
         self.group = group.name
         """Full HDF5 path of the trial's group."""
@@ -70,9 +73,14 @@ class TrialWriter:
         self.chunks_written = 0
         self.chunks_skipped = 0
         """Chunks holding only the fill value, not written (they read as NaN / 0)."""
+        self.chunks_exact = 0
+        """Chunks of packed columns that also stored their float64 values (counts could not hold them)."""
         self._g = group
-        self._columns = [_Column(col.name, group[col.name], COLUMN_OFFSETS[col.name], col.width, col.kind == "bool")
-                         for col in COLUMNS]
+        links = links or {}
+        self._columns = [_Column(col.name, group, COLUMN_OFFSETS[col.name], col.width, col.kind == "bool")
+                         for col in COLUMNS if col.name not in links]
+        self._links = [(name, COLUMN_OFFSETS[name], COLUMN_OFFSETS[source]) for name, source in links.items()]
+        """(column, its row index, the row index of the column it is a hard link to): checked per block."""
         self._events_ds = group[EVENTS_DATASET]
         self._rows: list[tuple[float | bool, ...]] = []
         self._events: list[tuple[float, str, str]] = []
@@ -165,11 +173,17 @@ class TrialWriter:
             )
         return block
 
-    def _chunks(self, block: np.ndarray, n0: int) -> list[tuple[_Column, int, np.ndarray]]:
-        """(column, first row, chunk values padded to whole chunks) of every chunk of the block."""
+    def _chunks(self, block: np.ndarray, n0: int) -> list[tuple[h5py.h5d.DatasetID, int, int, np.ndarray]]:
+        """(dataset, first row, width, chunk values padded to whole chunks) of every chunk of the block;
+        a packed column's chunk is its counts, plus its float64 values in `.exact` when the counts do
+        not give them back bit for bit (packing.py)."""
         c = self.rec.chunk_rows
         n = block.shape[0]
         pad = -n % c
+        for name, at, source in self._links:
+            if not np.array_equal(block[:, at], block[:, source], equal_nan=True):
+                raise RecorderError(f"trial {self.attrs.key}: {name} is recorded as a link to {ROW_FIELDS[source]} "
+                                    f"but a row holds a different value; record it without the link")
         jobs = []
         for col in self._columns:
             values = block[:, col.lo] if col.width == 1 else block[:, col.lo : col.hi]
@@ -178,7 +192,15 @@ class TrialWriter:
                 tail = np.full((pad, *values.shape[1:]), col.fill, dtype=values.dtype)
                 values = np.concatenate([values, tail])
             for i in range(0, n + pad, c):
-                jobs.append((col, n0 + i, values[i : i + c]))
+                chunk = values[i : i + c]
+                if col.packing is not None:
+                    counts, exact = col.packing.pack(chunk)
+                    jobs.append((col.dsid, n0 + i, col.width, counts))
+                    if not exact:
+                        jobs.append((col.exact_dsid, n0 + i, col.width, chunk))  # type: ignore[arg-type]
+                        self.chunks_exact += 1
+                else:
+                    jobs.append((col.dsid, n0 + i, col.width, chunk))
         return jobs
 
     def _write_rows(self, block: np.ndarray, n0: int) -> None:
@@ -187,18 +209,20 @@ class TrialWriter:
         jobs = self._chunks(block, n0)
         level = rec.gzip_level
 
-        def encode(job: tuple[_Column, int, np.ndarray]) -> bytes | None:
-            return _encode(job[2], not job[0].flag and level > 0, level)
+        def encode(job: tuple[h5py.h5d.DatasetID, int, int, np.ndarray]) -> bytes | None:
+            return _encode(job[3], level > 0, level)
 
         encoded = list(rec._pool.map(encode, jobs)) if rec._pool is not None else [encode(j) for j in jobs]
         n_end = n0 + block.shape[0]
         for col in self._columns:
             col.dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
-        for (col, row0, _), data in zip(jobs, encoded, strict=True):
+            if col.exact_dsid is not None:
+                col.exact_dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
+        for (dsid, row0, width, _), data in zip(jobs, encoded, strict=True):
             if data is None:
                 self.chunks_skipped += 1
                 continue
-            col.dsid.write_direct_chunk((row0,) if col.width == 1 else (row0, 0), data)
+            dsid.write_direct_chunk((row0,) if width == 1 else (row0, 0), data)
             self.chunks_written += 1
 
     def _write(self, final: bool) -> None:

@@ -180,9 +180,9 @@ def run_command(args: argparse.Namespace) -> int:
     recorder.on_disk_full = stop.interrupt  # the trial ramps out at once and ends `interrupted`
     total_s = sum(plan.trials[i].duration_s for i in indices)
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]
-    from app.recording.sink import RecorderSink
+    from app.recording.sink import RecorderSink, sensor_packings
 
-    sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
+    sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None), sensor_packings(backend)), *subs])
     from app.recording.recorder import RecorderError
 
     wall0, cpu0 = time.monotonic(), time.process_time()

@@ -56,7 +56,7 @@ def test_chunks_are_compressed_flags_are_uint8_and_nan_columns_take_no_chunks(tm
             tw.append(r)
         tw.end("completed")
     with h5py.File(rec.path, "r") as f:
-        assert f.attrs["format_version"] == FORMAT_VERSION == 2
+        assert f.attrs["format_version"] == FORMAT_VERSION == 3
         g = f["trials"][next(iter(f["trials"]))]
         assert g.attrs["chunk_rows"] == 1000
         for col in COLUMNS:
@@ -125,7 +125,7 @@ def test_a_version_1_file_reads_and_resumes_into_version_2(tmp_path: Path) -> No
             tw.append(r)
         tw.end("completed")
     info = read_session(path)
-    assert info.format_version == 2 and [t.n_rows for t in info.trials] == [n, 1200]
+    assert info.format_version == FORMAT_VERSION and [t.n_rows for t in info.trials] == [n, 1200]
     old, _ = read_trial(path, info.trials[0])
     new, _ = read_trial(path, info.trials[1])
     np.testing.assert_array_equal(old["heel_strike"], np.arange(n) % 2 == 0)

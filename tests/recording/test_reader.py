@@ -44,8 +44,8 @@ def test_hdf5_not_in_our_format_gives_a_clear_error(tmp_path: Path) -> None:
         read_session(path)
     with h5py.File(path, "a") as f:
         f.attrs["format"] = "teleop-session"
-        f.attrs["format_version"] = 3
-    with pytest.raises(SessionFileError, match="version 3 is not supported.*update the software"):
+        f.attrs["format_version"] = 4
+    with pytest.raises(SessionFileError, match="version 4 is not supported.*update the software"):
         read_session(path)
 
 

@@ -105,7 +105,7 @@ def test_round_trip_of_rows_attributes_and_events(tmp_path: Path) -> None:
 
     with h5py.File(rec.path, "r") as f:
         root = dict(f.attrs)
-        assert root["format"] == FORMAT_NAME and root["format_version"] == 2
+        assert root["format"] == FORMAT_NAME and root["format_version"] == 3
         for key, value in META.root_attrs().items():
             assert root[key] == value, key
         assert root["session_status"] == "aborted" and root["writer"] == ""
