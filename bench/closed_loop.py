@@ -79,7 +79,7 @@ def main() -> int:
     ctrl_wall = time.process_time() - t1
 
     # closed loop with the HDF5 recorder
-    rec_wall = float("nan")
+    rec_wall = rec_loop = float("nan")
     try:
         from app import __version__
         from app.recording.recorder import SessionMeta, SessionRecorder
@@ -91,11 +91,12 @@ def main() -> int:
                                software_version=__version__, start_time=now_iso(), backend="sim", seed=1,
                                fit_toe_offset_deg=0.0, fit_height_m=fit.height_m, wrist_side="right",
                                realtime_priority="virtual")
-            rec = SessionRecorder.create(tmp, meta)
-            t2 = time.process_time()
-            simulate(spec, seed=1, sink=RecorderSink(rec, packings=sensor_packings(SimBackend(seed=1, device=spec.device))))
+            rec = SessionRecorder.create(tmp, meta, threads=1)  # as `teleop run` in real time
+            packings = sensor_packings(SimBackend(seed=1, device=spec.device))
+            t2, l2 = time.process_time(), time.thread_time()
+            simulate(spec, seed=1, sink=RecorderSink(rec, packings=packings))
             rec.close()
-            rec_wall = time.process_time() - t2
+            rec_wall, rec_loop = time.process_time() - t2, time.thread_time() - l2
     except ImportError as err:  # recorder not available
         print(f"(recording not timed: {err})")
 
@@ -106,7 +107,8 @@ def main() -> int:
     print(f"controller alone:            {1e6 * ctrl_wall / len(samples):6.2f} us/tick")
     print(f"closed loop:                 {1e6 * wall / ticks:6.2f} us/tick  ({wall:.2f} s wall)")
     print(f"closed loop + HDF5 recorder: {1e6 * rec_wall / ticks:6.2f} us/tick  ({rec_wall:.2f} s wall, "
-          f"{ticks / 1000 / rec_wall:.0f}x real time)")
+          f"{ticks / 1000 / rec_wall:.0f}x real time; all threads)")
+    print(f"  of which the loop's own thread: {1e6 * rec_loop / ticks:6.2f} us/tick (compression in the recorder's pool)")
     print(f"closed_loop_realtime_factor: {ticks / 1000 / wall:.1f}")
     return 0
 

@@ -5,8 +5,9 @@
 
 Runs the same simulated walking trial back to back without recording (rows built, then dropped) and
 with the recorder in each configuration (fsync off, as `teleop run --speed max`), alternating, and
-prints per configuration: µs/tick added (this process's CPU time, all threads — `time.process_time`;
-and wall time), file size and its size scaled to a 5-minute trial. Timing lives here, never in tests.
+prints per configuration: µs/tick added — CPU of the loop's own thread (`time.thread_time`: what the
+1 kHz loop pays), CPU of all threads of this process (`time.process_time`: compression in the pool
+included) and wall time —, file size and its size scaled to a 5-minute trial. Timing lives here, never in tests.
 The first line says which hot path ran (`TELEOP_PURE_PYTHON=1` times the sources).
 """
 
@@ -43,12 +44,13 @@ def parse_config(text: str) -> dict[str, int]:
     return cfg
 
 
-def run(spec, sink) -> tuple[float, float, int]:
-    c0, w0 = time.process_time(), time.perf_counter()
+def run(spec, sink) -> tuple[float, float, float, int]:
+    """(process CPU s, all threads; wall s; CPU s of the loop's own thread; ticks)."""
+    c0, w0, l0 = time.process_time(), time.perf_counter(), time.thread_time()
     _, res, _ = simulate(spec, seed=1, sink=sink)
     if isinstance(sink, RecorderSink):
         sink.recorder.close()
-    return time.process_time() - c0, time.perf_counter() - w0, res.n_ticks
+    return time.process_time() - c0, time.perf_counter() - w0, time.thread_time() - l0, res.n_ticks
 
 
 def main() -> int:
@@ -67,32 +69,36 @@ def main() -> int:
     print(f"hot path: {app.compiled.STATUS[1]}")
     print(f"trial: {args.mode} walking, {args.seconds:.0f} s simulated, {args.repeat} alternating runs each")
     packings = sensor_packings(SimBackend(seed=1, device=spec.device))  # as `teleop run` stores them
-    base_cpu, base_wall = [], []
-    results: dict[int, tuple[list[float], list[float], int]] = {i: ([], [], 0) for i in range(len(configs))}
+    base_cpu, base_wall, base_loop = [], [], []
+    results: dict[int, tuple[list[float], list[float], list[float], int]] = {
+        i: ([], [], [], 0) for i in range(len(configs))}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeat):
-            cpu, wall, ticks = run(spec, NullSink())
+            cpu, wall, loop, ticks = run(spec, NullSink())
             base_cpu.append(cpu / ticks)
             base_wall.append(wall / ticks)
+            base_loop.append(loop / ticks)
             for i, cfg in enumerate(configs):
                 out = Path(tmp) / f"{i}-{r}"
                 rec = SessionRecorder.create(out, SessionMeta(participant="bench", protocol_name="bench"),
                                              fsync=False, gzip_level=cfg["level"], threads=cfg["threads"],
                                              min_block_rows=cfg["chunk"],
                                              max_block_rows=max(16000, cfg["chunk"]))
-                cpu, wall, ticks = run(spec, RecorderSink(rec, packings=packings))
-                cpus, walls, _ = results[i]
+                cpu, wall, loop, ticks = run(spec, RecorderSink(rec, packings=packings))
+                cpus, walls, loops, _ = results[i]
                 cpus.append(cpu / ticks)
                 walls.append(wall / ticks)
-                results[i] = (cpus, walls, rec.path.stat().st_size)
-    b_cpu, b_wall = statistics.median(base_cpu), statistics.median(base_wall)
+                loops.append(loop / ticks)
+                results[i] = (cpus, walls, loops, rec.path.stat().st_size)
+    b_cpu, b_wall, b_loop = (statistics.median(x) for x in (base_cpu, base_wall, base_loop))
     print(f"closed loop, no recording: {1e6 * b_cpu:6.2f} us/tick CPU, {1e6 * b_wall:6.2f} us/tick wall")
     for i, cfg in enumerate(configs):
-        cpus, walls, size = results[i]
-        c, w = statistics.median(cpus), statistics.median(walls)
+        cpus, walls, loops, size = results[i]
+        c, w, lp = statistics.median(cpus), statistics.median(walls), statistics.median(loops)
         label = ",".join(f"{k}={v}" for k, v in cfg.items())
-        print(f"recording {label:26s}: +{1e6 * (c - b_cpu):5.2f} us/tick CPU, +{1e6 * (w - b_wall):5.2f} us/tick "
-              f"wall; file {size / 1e6:6.2f} MB = {size / 1e6 * 300 / args.seconds:6.2f} MB per 5-min trial")
+        print(f"recording {label:26s}: +{1e6 * (lp - b_loop):5.2f} us/tick CPU of the loop's thread, "
+              f"+{1e6 * (c - b_cpu):5.2f} CPU of all threads, +{1e6 * (w - b_wall):5.2f} wall; "
+              f"file {size / 1e6:6.2f} MB = {size / 1e6 * 300 / args.seconds:6.2f} MB per 5-min trial")
     return 0
 
 

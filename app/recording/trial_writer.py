@@ -3,8 +3,10 @@ two-phase commit (the reasoning is in app/recording/recorder.py and docs/recordi
 
 from __future__ import annotations
 
+import itertools
 import math
 import zlib
+from concurrent.futures import Future
 from typing import TYPE_CHECKING
 
 import h5py
@@ -40,6 +42,11 @@ def _encode(values: np.ndarray, shuffle: bool, level: int) -> bytes | None:
     else:
         raw = values.tobytes()
     return zlib.compress(raw, level) if level else raw
+
+
+_Job = tuple[h5py.h5d.DatasetID, int, int, np.ndarray, bool]
+"""(dataset, first row, width, chunk values, whether it is a `.exact` chunk)."""
+_Encoded = list[tuple[h5py.h5d.DatasetID, int, int, "bytes | None", bool]]
 
 
 class _Column:
@@ -83,6 +90,9 @@ class TrialWriter:
         """(column, its row index, the row index of the column it is a hard link to): checked per block."""
         self._events_ds = group[EVENTS_DATASET]
         self._rows: list[tuple[float | bool, ...]] = []
+        self._ahead: list[Future[_Encoded]] = []
+        """With a compression pool: the encoding of the buffer's first whole chunks, started as each filled
+        (the pool converts and compresses them while the loop goes on; only `_write` touches the file)."""
         self._events: list[tuple[float, str, str]] = []
         self._pending: dict[str, object] = {}
         self._last_time_s = 0.0
@@ -151,6 +161,7 @@ class TrialWriter:
             if len(self._rows) > cap:
                 self.rows_dropped += len(self._rows) - cap
                 del self._rows[cap:]
+                del self._ahead[cap // rec.chunk_rows :]
             self._check_at = len(self._rows) + self._check_every
             return
         n = len(self._rows)
@@ -158,22 +169,37 @@ class TrialWriter:
             self._write(final=False)
         else:
             self._check_at = min(n + self._check_every, rec.max_block_rows)
+            self._encode_ahead()
+
+    def _encode_ahead(self) -> None:
+        """Hand each whole chunk buffered since the last commit to the pool, once."""
+        pool, c = self.rec._pool, self.rec.chunk_rows
+        if pool is None:
+            return
+        rows, ahead, n0 = self._rows, self._ahead, self.rows_committed
+        while (len(ahead) + 1) * c <= len(rows):
+            k = len(ahead)
+            ahead.append(pool.submit(self._encode_rows, rows[k * c : (k + 1) * c], n0 + k * c))
 
     def _block(self, rows: list[tuple[float | bool, ...]]) -> np.ndarray:
         """The rows as a (ROW_LEN, n) array: one contiguous line per scalar."""
+        lengths = set(map(len, rows))
         try:
-            block = np.array(rows, dtype=np.float64)
-        except ValueError:
+            if lengths != {ROW_LEN}:
+                raise ValueError
+            flat = np.fromiter(itertools.chain.from_iterable(rows), np.float64, count=len(rows) * ROW_LEN)
+            block = flat.reshape(len(rows), ROW_LEN)
+        except (ValueError, TypeError):
             block = np.empty(0)
         if block.ndim != 2 or block.shape[1] != ROW_LEN:
-            bad = sorted(set(map(len, rows)) - {ROW_LEN})
+            bad = sorted(lengths - {ROW_LEN})
             raise RecorderError(
                 f"trial {self.attrs.key}: rows must hold {ROW_LEN} values in the order of "
                 f"app.recording.schema.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
             )
         return block
 
-    def _chunks(self, block: np.ndarray, n0: int) -> list[tuple[h5py.h5d.DatasetID, int, int, np.ndarray]]:
+    def _chunks(self, block: np.ndarray, n0: int) -> list[_Job]:
         """(dataset, first row, width, chunk values padded to whole chunks) of every chunk of the block;
         a packed column's chunk is its counts, plus its float64 values in `.exact` when the counts do
         not give them back bit for bit (packing.py)."""
@@ -195,35 +221,48 @@ class TrialWriter:
                 chunk = values[i : i + c]
                 if col.packing is not None:
                     counts, exact = col.packing.pack(chunk)
-                    jobs.append((col.dsid, n0 + i, col.width, counts))
+                    jobs.append((col.dsid, n0 + i, col.width, counts, False))
                     if not exact:
-                        jobs.append((col.exact_dsid, n0 + i, col.width, chunk))  # type: ignore[arg-type]
-                        self.chunks_exact += 1
+                        jobs.append((col.exact_dsid, n0 + i, col.width, chunk, True))  # type: ignore[arg-type]
                 else:
-                    jobs.append((col.dsid, n0 + i, col.width, chunk))
+                    jobs.append((col.dsid, n0 + i, col.width, chunk, False))
         return jobs
 
-    def _write_rows(self, block: np.ndarray, n0: int) -> None:
-        """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once."""
-        rec = self.rec
-        jobs = self._chunks(block, n0)
-        level = rec.gzip_level
+    def _encode_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> _Encoded:
+        """Rows n0… as their chunks, compressed: (dataset, first row, width, bytes or None for a
+        fill-only chunk, whether it is a `.exact` chunk). No HDF5 call: the pool may run it."""
+        level = self.rec.gzip_level
+        return [(dsid, row0, width, _encode(values, level > 0, level), exact)
+                for dsid, row0, width, values, exact in self._chunks(self._block(rows), n0)]
 
-        def encode(job: tuple[h5py.h5d.DatasetID, int, int, np.ndarray]) -> bytes | None:
-            return _encode(job[3], level > 0, level)
-
-        encoded = list(rec._pool.map(encode, jobs)) if rec._pool is not None else [encode(j) for j in jobs]
-        n_end = n0 + block.shape[0]
+    def _write_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> None:
+        """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once. The
+        chunks the pool encoded ahead are taken as they are; the rest are encoded now (by the pool too)."""
+        rec, c, n = self.rec, self.rec.chunk_rows, len(rows)
+        ready = min(len(self._ahead), n // c)
+        parts = [f.result() for f in self._ahead[:ready]]  # a bad row raises here, before any write
+        rest = [rows[i : min(i + c, n)] for i in range(ready * c, n, c)]
+        if rec._pool is not None and rest:  # the pool compresses the chunks of every column in parallel
+            level = rec.gzip_level
+            jobs = [j for k, part in enumerate(rest) for j in self._chunks(self._block(part), n0 + (ready + k) * c)]
+            data = rec._pool.map(lambda job: _encode(job[3], level > 0, level), jobs)
+            parts.append([(d, r, w, b, x) for (d, r, w, _, x), b in zip(jobs, data, strict=True)])
+        else:
+            parts += [self._encode_rows(part, n0 + (ready + k) * c) for k, part in enumerate(rest)]
+        del self._ahead[:ready]
+        n_end = n0 + n
         for col in self._columns:
             col.dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
             if col.exact_dsid is not None:
                 col.exact_dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
-        for (dsid, row0, width, _), data in zip(jobs, encoded, strict=True):
-            if data is None:
-                self.chunks_skipped += 1
-                continue
-            dsid.write_direct_chunk((row0,) if width == 1 else (row0, 0), data)
-            self.chunks_written += 1
+        for part in parts:
+            for dsid, row0, width, data, exact in part:
+                if data is None:
+                    self.chunks_skipped += 1
+                    continue
+                dsid.write_direct_chunk((row0,) if width == 1 else (row0, 0), data)
+                self.chunks_written += 1
+                self.chunks_exact += exact
 
     def _write(self, final: bool) -> None:
         """Phase 1: append the buffered rows (whole chunks; at the end all) and events, flush.
@@ -236,7 +275,7 @@ class TrialWriter:
         attrs = dict(self._pending)
         if rec.broken:
             self.rows_dropped += len(rows)
-            self._rows, self._events, self._pending = [], [], {}
+            self._rows, self._events, self._pending, self._ahead = [], [], {}, []
             return
         if n and not rec.check_room(n * ROW_LEN * 8):
             if final:  # the reserve is free now: the rows after the last commit go in as far as they fit
@@ -244,21 +283,21 @@ class TrialWriter:
                 n = max(0, min(n, room // (2 * ROW_LEN * 8)))
             else:
                 n = 0  # kept in memory for the trial's end
-        block = self._block(rows[:n]) if n else None
-        if block is not None:
+        written = n > 0
+        if written:
             full_before = rec.disk_full
             try:
-                self._write_rows(block, n0)
+                self._write_rows(rows[:n], n0)
             except SEVERITY as exc:
                 if not is_enospc(exc):
                     raise
                 rec.mark_disk_full(f"disk full: writing {rec.path.name} failed (no space left on the device)")
             if rec.disk_full and not full_before:  # the write failed: its rows do not count
-                block = None
+                written = False
             else:
-                self._last_time_s = float(block[-1, 0])
+                self._last_time_s = float(rows[n - 1][0])
                 attrs.setdefault("duration_s", self._last_time_s)
-        n = 0 if block is None else n
+        n = n if written else 0
         if n_ev:
             _append(self._events_ds, e0, np.array(self._events, dtype=EVENT_DTYPE))
         if n or n_ev:
@@ -277,6 +316,8 @@ class TrialWriter:
             self.block_rows.append(n)
         self.rows_dropped += len(rows) - n if final else 0
         self._rows = [] if final else rows[n:]
+        if final or n:
+            self._ahead = []  # all taken (or their rows are gone)
         self._events, self._pending = [], {}
         self._last_write = rec.clock()
         self._check_at = rec.min_block_rows

@@ -97,8 +97,9 @@ def prepare(args: argparse.Namespace):
     # process), so the as-fast-as-possible dry runs skip it
     fsync = args.speed != "max"
     # as fast as possible (virtual clock): 16000-row chunks (fewer, better compressed; a crash loses at
-    # most a block, as before) compressed by two threads; paced runs keep 1000-row chunks (one a second)
-    options = {"fsync": fsync}
+    # most a block, as before) compressed by two threads; paced runs keep 1000-row chunks (one a second),
+    # each compressed by a pool thread as soon as it fills (trial_writer.py)
+    options = {"fsync": fsync, "threads": 1}  # chunks converted and compressed off the loop's thread
     if args.speed == "max":
         options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
     try:

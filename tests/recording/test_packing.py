@@ -161,3 +161,48 @@ def test_packing_is_exact_only_when_unpacking_gives_the_same_float() -> None:
     assert g.pack(np.array([n / 20.0 for n in range(-100, 100)]))[1]
     with pytest.raises(ValueError):
         Packing()
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_chunks_encoded_ahead_by_the_pool_give_the_same_file(tmp_path: Path, threads: int) -> None:
+    """With a pool, each whole chunk is converted and compressed as soon as it fills (while rows keep
+    coming); the file must hold exactly what the in-thread writer writes, commits at the same rows."""
+    written = [list(r) for r in rows(9300)]
+    written[2500][COLUMN_OFFSETS["wrist_angle_deg"]] = 0.1  # one `.exact` chunk
+    written = [tuple(r) for r in written]
+    results = []
+    for n_threads in (0, threads):
+        with SessionRecorder.create(tmp_path / str(n_threads), META, fsync=False, threads=n_threads,
+                                    max_block_rows=4000, write_interval_s=1e9, clock=lambda: 0.0) as rec:
+            tw = rec.begin_trial(attrs(), links=LINKS, packings=PACKINGS)
+            for r in written:
+                tw.append(r)
+            blocks = list(tw.block_rows)
+            tw.end("completed")
+            results.append((rec.path, blocks, tw.chunks_written, tw.chunks_exact))
+    (a, blocks_a, written_a, exact_a), (b, blocks_b, written_b, exact_b) = results
+    assert blocks_a == blocks_b == [4000, 4000]
+    assert (written_a, exact_a) == (written_b, exact_b) and exact_a == 1
+    da, _ = read_trial(a, read_session(a).trials[0])
+    db, _ = read_trial(b, read_session(b).trials[0])
+    want = expected(written)
+    for c in COLUMNS:
+        assert_identical(db[c.name], want[c.name], c.name)
+        assert_identical(db[c.name], da[c.name], c.name)
+
+
+def test_a_bad_row_encoded_ahead_is_reported_at_the_block_write(tmp_path: Path) -> None:
+    rec = SessionRecorder.create(tmp_path, META, fsync=False, threads=1, max_block_rows=4000,
+                                 write_interval_s=1e9, clock=lambda: 0.0)
+    tw = rec.begin_trial(attrs())
+    good = rows(4000)
+    for r in good[:3999]:
+        tw.append(r if r is not good[1500] else r[:-1])  # encoded ahead by the pool at row 2000
+    assert tw.rows_committed == 0
+    with pytest.raises(RecorderError, match="rows must hold 37 values .*got rows of length .36"):
+        tw.append(good[3999])  # the block write
+    assert tw.rows_committed == 0  # nothing of the block was written
+    tw._rows.clear()  # as test_recorder's misuse test: drop the bad rows, then close
+    tw._ahead.clear()
+    rec.close()
+    assert read_session(rec.path).trials[0].n_rows == 0
