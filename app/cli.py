@@ -73,6 +73,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="where the 1 kHz loop runs: its own process (default) or a thread (debugging)")
     _add_fit_args(g)
 
+    x = sub.add_parser("export", help="a session file's trials as CSV (one per trial) or one MATLAB .mat file")
+    x.add_argument("session", metavar="SESSION.h5", help="a session file written by teleop run or the GUI")
+    x.add_argument("--to", required=True, choices=("csv", "mat"), help="csv: one file per trial; mat: scipy.io.savemat")
+    x.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for the exported files (default: <session>_csv or <session>_mat beside it)")
+
     from app.devices.rig_cli import add_rig_parser
 
     add_rig_parser(sub)
@@ -218,6 +224,10 @@ def _main(argv: list[str] | None) -> int:
         return run_command(args)
     if args.command == "demo":
         return cmd_demo(args, parser)
+    if args.command == "export":
+        from app.recording.export import export_command
+
+        return export_command(args.session, args.to, args.out)
     if args.command == "rig":
         from app.devices.rig_cli import rig_command
 
