@@ -53,6 +53,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="run only this block or trial")
     r.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--lsl", action="store_true",
+                   help="stream telemetry (1 kHz) and markers to the Lab Streaming Layer (docs/recording_format.md)")
+    r.add_argument("--lsl-columns", default=None, metavar="A,B,...",
+                   help="columns of the telemetry stream (default: time, wrist, ankle, gait phase, heel strike)")
+    r.add_argument("--lsl-wait-s", type=float, default=0.0, metavar="S",
+                   help="wait up to S s for LSL consumers (e.g. LabRecorder) at the start, and for them to leave at the end")
     _add_fit_args(r)
 
     a = sub.add_parser("analyze", help="the paper's analysis of a session file", add_help=False)

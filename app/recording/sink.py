@@ -64,9 +64,12 @@ class RecorderSink:
 
     def __init__(self, recorder: SessionRecorder,
                  trial_extras: Callable[[], dict[str, float]] | None = None,
-                 packings: dict[str, Packing] | None = None) -> None:
+                 packings: dict[str, Packing] | None = None,
+                 clock_stamp: Callable[[], float] | None = None) -> None:
         self.recorder = recorder
         self.packings = dict(packings or {})
+        self.clock_stamp = clock_stamp
+        """LSL's `local_clock` with `--lsl`: stamped at each trial start and with every block."""
         self.trial_extras = trial_extras
         self.tw: TrialWriter | None = None
         self.notes: dict[int, str] = {}
@@ -81,6 +84,9 @@ class RecorderSink:
             self.tw = self.recorder.begin_trial(trial_attrs(rec.index, rec.spec), derived_links(rec.spec),
                                                 self.packings)
             self.tw.event(0.0, "trial_start", rec.spec.key)
+            if self.clock_stamp is not None:
+                self.tw.clock_stamp = self.clock_stamp
+                self.tw.add_attrs({"lsl_clock_at_start_s": float(self.clock_stamp())})
             self._ilc_on = False
         elif self.tw is None:
             if isinstance(rec, SessionEnd):

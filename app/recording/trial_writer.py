@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 import math
 import zlib
+from collections.abc import Callable
 from concurrent.futures import Future
 from typing import TYPE_CHECKING
 
@@ -100,6 +101,9 @@ class TrialWriter:
         self._check_at = rec.min_block_rows
         self._check_every = max(1, min(250, rec.min_block_rows))
         self._ended = False
+        self.clock_stamp: Callable[[], float] | None = None
+        """A clock to stamp with every block (LSL's `local_clock` with `--lsl`): an `lsl_clock` event at
+        the newest row's time, its detail the clock's reading."""
 
     def append(self, row: tuple[float | bool, ...]) -> None:
         """One tick: a flat tuple of ROW_LEN floats/bools in the order of ROW_FIELDS."""
@@ -270,6 +274,8 @@ class TrialWriter:
         rec = self.rec
         rows = self._rows
         n = len(rows) if final else len(rows) // rec.chunk_rows * rec.chunk_rows
+        if self.clock_stamp is not None and n:
+            self._events.append((float(rows[-1][0]), "lsl_clock", repr(float(self.clock_stamp()))))
         n_ev = len(self._events)
         n0, e0 = self.rows_committed, self.events_committed
         attrs = dict(self._pending)

@@ -159,9 +159,39 @@ def speed_summary(simulated_s: float, wall_s: float, cpu_s: float) -> str:
             f"CPU {cpu_s:.1f} s, {factor(cpu_s)}); hot path {app.compiled.STATUS[1]}")
 
 
+def _check_lsl(args: argparse.Namespace) -> None:
+    if not getattr(args, "lsl", False):
+        return
+    from app.runtime.lsl import check_columns
+
+    args.lsl_columns = [c for c in (args.lsl_columns or "").split(",") if c] or None
+    if args.lsl_columns is None:
+        from app.runtime.lsl import DEFAULT_COLUMNS
+
+        args.lsl_columns = list(DEFAULT_COLUMNS)
+    bad = check_columns(args.lsl_columns)
+    if bad:
+        raise BadInput(f"--lsl-columns: {', '.join(bad)} not a column; allowed: the datasets of "
+                       "docs/recording_format.md (e.g. wrist_angle_deg,ankle_torque_nm)")
+    try:
+        import pylsl  # noqa: F401
+    except (ImportError, RuntimeError) as err:
+        raise BadInput(f"--lsl: pylsl cannot load liblsl ({err}); pip install pylsl") from None
+
+
+def _lsl_sink(args: argparse.Namespace):
+    """The LSL outlets of `--lsl` (app/runtime/lsl.py), or None."""
+    if not getattr(args, "lsl", False):
+        return None
+    from app.runtime.lsl import LslSink
+
+    return LslSink(args.lsl_columns, wait_s=args.lsl_wait_s)
+
+
 def run_command(args: argparse.Namespace) -> int:
     try:
         clock = make_clock(args.speed)
+        _check_lsl(args)
         plan, indices, recorder, fit, seed, participant, backend = prepare(args)
         if hasattr(backend, "link_stats"):  # a hardware target paces the loop: read() blocks for its packet
             clock = VirtualClock()
@@ -183,7 +213,10 @@ def run_command(args: argparse.Namespace) -> int:
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]
     from app.recording.sink import RecorderSink, sensor_packings
 
-    sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None), sensor_packings(backend)), *subs])
+    lsl = _lsl_sink(args)
+    recorder_sink = RecorderSink(recorder, getattr(backend, "link_stats", None), sensor_packings(backend),
+                                 clock_stamp=lsl.local_clock if lsl is not None else None)
+    sink = Fanout([recorder_sink, *([lsl] if lsl is not None else []), *subs])
     from app.recording.recorder import RecorderError
 
     wall0, cpu0 = time.monotonic(), time.process_time()
