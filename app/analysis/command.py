@@ -21,6 +21,7 @@ from typing import Any
 from app.analysis.benchtop_report import render_benchtop, static_figure, static_results
 from app.analysis.bode_plot import bode_figure, trace_figure
 from app.analysis.figures import SavedFigure, cycle_traces, rms_bars, safe_stem, save
+from app.analysis.cycles_csv import write_cycles_csv
 from app.analysis.report import write_report
 from app.analysis.session import AnalysisInputError, SessionAnalysis, analyse_session, analyse_sessions
 from app.analysis.stats import Thresholds, ThresholdsError, load_thresholds
@@ -116,6 +117,7 @@ def run_analysis(
     os.makedirs(out, exist_ok=True)
     summary_path = os.path.join(out, "summary.json")
     summary = write_summary(analysis, summary_path)
+    write_cycles_csv([(analysis.session.participant or "session", analysis)], os.path.join(out, "cycles.csv"))
     figures = tuple(write_figures(analysis, out, progress))
     report_path = os.path.join(out, "report.html")
     progress("writing report.html")
@@ -172,6 +174,8 @@ def run_multi_analysis(
     with open(summary_path, "w", encoding="utf-8") as fh:
         json.dump(summary, fh, indent=2, allow_nan=False)
         fh.write("\n")
+    write_cycles_csv([(label.split(" (")[0], a) for label, a in zip(labels, analyses, strict=True)],
+                     os.path.join(out, "cycles.csv"))
     results, prefixes = [], []
     for a, label in zip(analyses, labels, strict=True):
         for o in a.outcomes:
@@ -264,7 +268,7 @@ def analyze_main(argv: list[str]) -> int:
                 print()
                 print(bench)
             print()
-        print(f"wrote {multi.summary_path}, {len(multi.figures)} figure(s) (PNG and SVG), "
+        print(f"wrote {multi.summary_path}, cycles.csv, {len(multi.figures)} figure(s) (PNG and SVG), "
               f"{', '.join(multi.report_paths)}")
         return 0
     print(render_table(out.analysis))
@@ -273,7 +277,7 @@ def analyze_main(argv: list[str]) -> int:
         print()
         print(bench)
     print()
-    print(f"wrote {out.summary_path}, {len(out.figures)} figure(s) (PNG and SVG), {out.report_path}")
+    print(f"wrote {out.summary_path}, cycles.csv, {len(out.figures)} figure(s) (PNG and SVG), {out.report_path}")
     return 0
 
 

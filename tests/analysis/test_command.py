@@ -183,8 +183,8 @@ def test_hdf5_of_another_format_or_version(tmp_path, capsys):
     p2 = str(tmp_path / "newer.h5")
     write_session(p2, SynthSession(trials=[SynthTrial("pos", "a")]))
     with h5py.File(p2, "a") as f:
-        f.attrs["format_version"] = 3
-    _expect_exit_2([p2], capsys, "format version 3")
+        f.attrs["format_version"] = 4
+    _expect_exit_2([p2], capsys, "format version 4")
 
 
 def test_no_completed_trial(tmp_path, capsys):
@@ -257,3 +257,30 @@ def test_session_of_only_unanalysed_kinds_is_listed_not_failed(tmp_path, capsys)
     captured = capsys.readouterr()
     assert "not analysed (benchtop analysis not available)" in captured.out
     assert "note: no trial of a kind this version analyses" in captured.err
+
+
+def test_cycles_csv_holds_every_per_cycle_error_in_long_format(run):
+    """cycles.csv (for R/JASP): one row per trial, cycle and measure, the values of summary.json."""
+    import csv
+
+    path, _, code, stdout, _ = run
+    assert code == 0 and "cycles.csv" in stdout
+    out = default_out_dir(path)
+    with open(os.path.join(out, "cycles.csv"), newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    with open(os.path.join(out, "summary.json"), encoding="utf-8") as fh:
+        summary = json.load(fh)
+    assert rows and set(rows[0]) == {"session", "participant", "protocol", "group", "block", "trial", "kind",
+                                     "mode", "haptics", "cycle", "t_start_s", "measure", "value"}
+    expected = 0
+    for rec in summary["trials"]:
+        for measure, values in (rec.get("per_cycle") or {}).items():
+            if values is None:
+                continue
+            got = [r for r in rows if (r["block"], r["trial"], r["measure"]) == (rec["block"], rec["trial"], measure)]
+            assert [int(r["cycle"]) for r in got] == list(range(1, len(values) + 1))
+            assert [float(r["value"]) for r in got] == values  # 17 digits: the same floats
+            assert [float(r["t_start_s"]) for r in got] == pytest.approx(rec["cycle_start_s"], abs=5e-4)
+            assert {r["haptics"] for r in got} == {str(int(rec["haptics"]))}
+            expected += len(values)
+    assert expected == len(rows) and expected > 0
