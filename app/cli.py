@@ -39,15 +39,17 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     v = sub.add_parser("validate", help="check protocol files; exit 2 with every problem listed")
-    v.add_argument("protocols", nargs="+", metavar="PROTOCOL")
+    v.add_argument("protocols", nargs="+", metavar="PROTOCOL", help="protocol files (protocols/*.yaml)")
 
     r = sub.add_parser("run", help="run a protocol headless against the simulated rig")
-    r.add_argument("protocol", nargs="?", metavar="PROTOCOL")
+    r.add_argument("protocol", nargs="?", metavar="PROTOCOL", help="the protocol file to run (not with --resume)")
     r.add_argument("--backend", default=None, help="sim (the default: the simulated rig), or a lab's own backend")
     r.add_argument("--rig", default=None, metavar="RIG.yaml",
                    help="the rig file (rigs/*.yaml; e.g. rigs/loopback.yaml for the target emulator)")
     r.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
-    r.add_argument("--participant", default="P00", metavar="ID")
+    r.add_argument("--participant", default=None, metavar="ID",
+                   help="the participant's ID (required, e.g. P07; a dry run: --participant dry-run; "
+                        "--resume takes it from the file)")
     r.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")
     r.add_argument("--speed", default="max", help="max (default), realtime, or a factor of real time")
     r.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="run only this block or trial")
@@ -62,17 +64,17 @@ def build_parser() -> argparse.ArgumentParser:
     _add_fit_args(r)
 
     a = sub.add_parser("analyze", help="the paper's analysis of a session file", add_help=False)
-    a.add_argument("rest", nargs=argparse.REMAINDER)
+    a.add_argument("rest", nargs=argparse.REMAINDER, help="SESSION.h5 ... and options: teleop analyze --help")
 
     g = sub.add_parser("gui", help="the session GUI on the simulated rig")
-    g.add_argument("--backend", default="sim", choices=("sim",))
-    g.add_argument("--protocol", default=None, metavar="FILE")
-    g.add_argument("--participant", default=None, metavar="ID")
-    g.add_argument("--out", default="sessions", metavar="DIR")
+    g.add_argument("--backend", default="sim", choices=("sim",), help="the rig: sim, the simulated rig")
+    g.add_argument("--protocol", default=None, metavar="FILE", help="protocol preselected in the start dialog")
+    g.add_argument("--participant", default=None, metavar="ID", help="participant ID preset in the start dialog")
+    g.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
     g.add_argument("--speed", type=float, default=1.0, help="pace of the simulated rig (multiple of real time)")
-    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")
     g.add_argument("--autostart", action="store_true", help="run the whole protocol without clicks, then exit")
-    g.add_argument("--resume", default=None, metavar="FILE")
+    g.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     g.add_argument("--screen", type=int, default=-1, metavar="N",
                    help="screen for the participant window (default: the last one)")
     g.add_argument("--control", choices=("auto", "process", "inprocess"), default="auto",
@@ -91,8 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("demo", help="the 2-minute demo protocol on the simulated rig (GUI, or headless)")
     d.add_argument("--headless", action="store_true", help="no GUI even if there is a screen")
-    d.add_argument("--out", default="sessions", metavar="DIR")
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
+    d.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")
     return parser
 
 

@@ -102,7 +102,7 @@ def lockstep_day2(args: argparse.Namespace) -> None:
         out = tempfile.mkdtemp()
         t0 = time.perf_counter()
         rc = subprocess.call([sys.executable, "-m", "app", "run", str(ROOT / "protocols" / "day2_position_control.yaml"),
-                              "--rig", str(rig_path), "--out", out, "--quiet"], cwd=ROOT)
+                              "--rig", str(rig_path), "--out", out, "--quiet", "--participant", "bench"], cwd=ROOT)
         wall = time.perf_counter() - t0
         from app.protocol.loader import load_plan
 

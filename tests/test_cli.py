@@ -98,3 +98,29 @@ def test_bad_files_are_one_line_and_exit_2(tmp_path: Path, argv: list[str]) -> N
     lines = [ln for ln in done.stderr.splitlines() if ln.strip() and "protocol(s) invalid" not in ln
              and "rig file(s) invalid" not in ln]
     assert len(lines) == 1, done.stderr
+
+
+def test_run_without_participant_is_refused_with_what_to_pass(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rc, err = _run(capsys, "run", DEMO, "--quiet", "--out", str(tmp_path / "out"))
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "--participant ID missing" in err and "--participant dry-run" in err
+    assert not list((tmp_path / "out").glob("*.h5"))  # nothing recorded
+
+
+def test_every_command_line_argument_has_help_text() -> None:
+    import argparse
+
+    from app.cli import build_parser
+
+    missing = []
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}")
+            elif not isinstance(action, argparse._HelpAction) and not action.help:
+                missing.append(f"{path} {'/'.join(action.option_strings) or action.dest}")
+
+    walk(build_parser(), "teleop")
+    assert not missing, missing

@@ -12,7 +12,7 @@ def add_rig_parser(sub: argparse._SubParsersAction) -> None:
     rig = sub.add_parser("rig", help="rig files: check them, serve the target emulator")
     rs = rig.add_subparsers(dest="rig_command", metavar="RIG_COMMAND")
     c = rs.add_parser("check", help="validate rig files; exit 2 with every problem listed")
-    c.add_argument("rigs", nargs="+", metavar="RIG.yaml")
+    c.add_argument("rigs", nargs="+", metavar="RIG.yaml", help="rig files to check (rigs/*.yaml)")
 
     s = rs.add_parser("serve", help="the target emulator: the simulated rig behind wire protocol v1")
     s.add_argument("--rig", default="loopback", metavar="RIG.yaml", help="rig file (default: rigs/loopback.yaml)")
@@ -30,7 +30,7 @@ def add_rig_parser(sub: argparse._SubParsersAction) -> None:
                    help="gauge zero offsets drawn anew at every start (SD, volts); off by default")
     s.add_argument("--seed", type=int, default=0, help="seed of the simulated rig, participant and faults")
     s.add_argument("--height-m", type=float, default=None, help="the fit the simulated rig is built with")
-    s.add_argument("--toe-offset-deg", type=float, default=None)
+    s.add_argument("--toe-offset-deg", type=float, default=None, help="the fit's toe offset (deg) of the simulated prosthesis")
     s.add_argument("--max-sessions", type=int, default=0, help="exit after N host sessions (0: never)")
 
 

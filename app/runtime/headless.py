@@ -81,9 +81,12 @@ def prepare(args: argparse.Namespace):
 
     if not args.resume and not args.protocol:
         raise BadInput("give a PROTOCOL file to run, or --resume FILE")
+    if not args.resume and not args.participant:  # a dry run must never pass for a participant's session
+        raise BadInput("--participant ID missing: give the participant's ID (e.g. --participant P07); "
+                       "for a dry run name it so (e.g. --participant dry-run); `teleop demo` needs none")
     rig = _rig(args)
     args.backend = rig.backend if rig is not None else (args.backend or "sim")
-    setup = SessionSetup(participant=args.participant, protocol_path=args.protocol or "", out_dir=args.out,
+    setup = SessionSetup(participant=args.participant or "", protocol_path=args.protocol or "", out_dir=args.out,
                          toe_offset_deg=args.toe_offset_deg, height_m=args.height_m, wrist_side=args.wrist_side,
                          resume_path=args.resume or "", backend=args.backend, seed=args.seed,
                          rig_device=rig.device if rig is not None else None)

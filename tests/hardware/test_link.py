@@ -67,7 +67,8 @@ def test_mixed_protocol_over_udp_keeps_the_recording_contract(tmp_path, emulator
     proto = write(tmp_path, "mixed.yaml", MIXED)
     rc, path, err = _run(capsys, proto, emu.rig, tmp_path / "udp")
     assert rc == 0, err
-    rc_sim = main(["run", str(proto), "--backend", "sim", "--seed", "3", "--out", str(tmp_path / "sim"), "--quiet"])
+    rc_sim = main(["run", str(proto), "--backend", "sim", "--seed", "3", "--out", str(tmp_path / "sim"), "--quiet",
+                   "--participant", "HW"])
     sim_path = Path(capsys.readouterr().out.strip().splitlines()[-1])
     assert rc_sim == 0
     udp, sim = _trials(path), _trials(sim_path)
