@@ -56,6 +56,18 @@ def sensor_packings(backend: object) -> dict[str, Packing]:
         return {}
 
 
+def sim_packings(device: object | None) -> dict[str, Packing]:
+    """`sensor_packings` of the simulated rig `teleop run` and the GUI create (its default sensor
+    parameters) for the protocol's first trial's device, without the rig itself (the GUI's runs in
+    the control process)."""
+    from types import SimpleNamespace
+
+    from app.core.params import DeviceParams
+    from app.devices.sim.params import SimParams
+
+    return sensor_packings(SimpleNamespace(params=SimParams(), device=device or DeviceParams()))
+
+
 class RecorderSink:
     """One trial group per TrialStart … TrialEnd; the rows go straight to the open `TrialWriter`.
 

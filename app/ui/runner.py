@@ -23,7 +23,7 @@ import numpy as np
 from PySide6.QtCore import QObject, QTimer, Signal
 
 from app.recording.recorder import SessionRecorder
-from app.recording.sink import RecorderSink
+from app.recording.sink import RecorderSink, sim_packings
 from app.runtime.control.api import Abort, ControlLink, Quit, StartTrial
 from app.runtime.control.latch import EStopLatch
 from app.runtime.session import now_iso
@@ -75,7 +75,9 @@ class SessionRunner(QObject, RunnerCommands):
         self._countdown.go.connect(self._go)
         self._reasons: dict[int, str] = {}
         self.recorder = recorder
-        self.sink = RecorderThread(RecorderSink(recorder))
+        sim = session.setup.backend == "sim"  # the same packed sensor columns as `teleop run` (format 3)
+        packings = sim_packings(self.plan.trials[0].device if self.plan.trials else None) if sim else {}
+        self.sink = RecorderThread(RecorderSink(recorder, packings=packings))
         self._write_failed = False
         self.model = SessionModel(self.plan, session.recorded, session.start_index)
         self.live = LiveTrial()
