@@ -124,3 +124,20 @@ def test_every_command_line_argument_has_help_text() -> None:
 
     walk(build_parser(), "teleop")
     assert not missing, missing
+
+
+def test_run_writes_a_session_log_beside_the_session_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    protocol = tmp_path / "short.yaml"
+    protocol.write_text("name: short\ndescription: one short trial\nblocks:\n  - name: walk\n    kind: testing\n"
+                        "    posture: walking\n    mode: position\n    haptics: true\n    ilc: {last_s: 1}\n"
+                        "    trials:\n      - {name: passive, trajectory: passive_walking.csv, x_axis: gait, duration_s: 3}\n")
+    assert main(["run", str(protocol), "--participant", "P09", "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    session = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    lines = session.with_suffix(".log").read_text(encoding="utf-8").splitlines()
+    text = [ln.split("  ", 1)[1] for ln in lines]
+    assert text[0] == f"session file {session.name}"
+    assert text[1].startswith("session start: participant P09, protocol short")
+    assert text[2] == "trial 1 start: walk/passive (position, walking, haptics on, 3 s)"
+    assert text[3] == "trial 1 at 2.000 s: iterative learning on"
+    assert text[4].startswith("trial 1 end: walk/passive completed after 3.000 s")
+    assert text[5] == "session end: completed, 1 trial(s) run" and text[-1] == "teleop run ended: file closed"

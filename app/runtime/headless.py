@@ -219,7 +219,10 @@ def run_command(args: argparse.Namespace) -> int:
     lsl = _lsl_sink(args)
     recorder_sink = RecorderSink(recorder, getattr(backend, "link_stats", None), sensor_packings(backend),
                                  clock_stamp=lsl.local_clock if lsl is not None else None)
-    sink = Fanout([recorder_sink, *([lsl] if lsl is not None else []), *subs])
+    from app.runtime.session_log import SessionLog
+
+    log = SessionLog(recorder.path)
+    sink = Fanout([recorder_sink, log, *([lsl] if lsl is not None else []), *subs])
     from app.recording.recorder import RecorderError
 
     wall0, cpu0 = time.monotonic(), time.process_time()
@@ -237,6 +240,8 @@ def run_command(args: argparse.Namespace) -> int:
         recorder.close()  # a no-op once closed
         for s, h in old.items():
             signal.signal(s, h)
+        log.close(f"teleop run ended: {failed or recorder.disk_full or 'file closed'}"
+                  + (f" (signal {got_signal[0]})" if got_signal else ""))
     if failed or recorder.disk_full:
         why = failed or f"{recorder.disk_full}; the trial was stopped (safe state) and marked interrupted"
         print(f"teleop run: {why}; {recorder.path} keeps every committed block; free space, then "
