@@ -55,6 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="run only this block or trial")
     r.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--info", action="append", default=[], metavar="KEY=VALUE",
+                   help="a session field the protocol declares under session_info: (repeatable, e.g. "
+                        "--info experimenter=JW --info session_number=2)")
     r.add_argument("--lsl", action="store_true",
                    help="stream telemetry (1 kHz) and markers to the Lab Streaming Layer (docs/recording_format.md)")
     r.add_argument("--lsl-columns", default=None, metavar="A,B,...",

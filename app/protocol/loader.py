@@ -27,6 +27,7 @@ from app.core.params import DeviceParams, Gains, ParameterError
 from app.protocol import benchchecks, checks
 from app.protocol.describe import describe_plan
 from app.protocol.errors import ProtocolError, Report
+from app.protocol.session_fields import read_session_fields
 from app.protocol.schema import (
     ALLOWED_MODES,
     BLOCK_KEYS,
@@ -133,7 +134,7 @@ def _compile_text(text: str, file: Path, shown: str, report: Report, device: Dev
     if trials is None or report:
         return None
     return Plan(name=compiler.name, description=compiler.description, source_path=shown, yaml_text=text,
-                trials=tuple(trials))
+                trials=tuple(trials), session_fields=compiler.session_fields)
 
 
 class _Compiler:
@@ -146,6 +147,7 @@ class _Compiler:
         self.device = device
         self.device_settings: Layer = {}
         self.top_gains: Layer = {}
+        self.session_fields: tuple = ()
 
     # --- top level ---------------------------------------------------------------------------
     def run(self, top: YMap) -> list[TrialSpec] | None:
@@ -154,6 +156,8 @@ class _Compiler:
         self.description = self._required_text(top, "description", "", "describe the protocol in a sentence")
         if "device" in top.items:
             self._read_device(top.items["device"], top.key_lines["device"])
+        if "session_info" in top.items:
+            self.session_fields = read_session_fields(top.items["session_info"], top.key_lines["session_info"], self.r)
         if "gains" in top.items:
             self.top_gains = read_overrides(top.items["gains"], top.key_lines["gains"], "gains", self.r, Gains) or {}
         defaults: Layer = {}

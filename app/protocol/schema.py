@@ -28,7 +28,7 @@ POSTURES: tuple[str, ...] = tuple(str(p) for p in Posture)
 # walking control modes; the loader accepts any name in this tuple.
 ALLOWED_MODES: tuple[str, ...] = MODES + BENCHTOP_MODES
 
-TOP_KEYS = ("name", "description", "device", "gains", "defaults", "blocks")
+TOP_KEYS = ("name", "description", "device", "gains", "defaults", "session_info", "blocks")
 SETTINGS = ("kind", "posture", "mode", "haptics", "ilc", "x_axis", "duration_s", "trajectory", "gains")
 BLOCK_KEYS = ("name", *SETTINGS, "trials")
 TRIAL_KEYS = ("name", *SETTINGS)

@@ -336,3 +336,5 @@ class Plan:
     source_path: str
     yaml_text: str
     trials: tuple[TrialSpec, ...]
+    session_fields: tuple = ()
+    """The protocol's `session_info:` fields (`app.protocol.session_fields.SessionField`), in file order."""

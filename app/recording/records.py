@@ -5,6 +5,7 @@ attributes, a trial group's attributes, the format's name and version. The 1 kHz
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -65,9 +66,11 @@ class SessionMeta:
     software_version: str = app.__version__
     start_time: str = field(default_factory=now_iso)
     """ISO 8601 with timezone; also names the file."""
+    session_info: dict[str, str] = field(default_factory=dict)
+    """The protocol's `session_info:` fields as given (`teleop run --info key=value`, the start dialog)."""
 
     def root_attrs(self) -> dict[str, object]:
-        return {
+        attrs: dict[str, object] = {
             "format": FORMAT_NAME,
             "format_version": FORMAT_VERSION,
             "participant": self.participant,
@@ -88,6 +91,9 @@ class SessionMeta:
             "rig_path": self.rig_path,
             "rig_yaml": self.rig_yaml,
         }
+        attrs["session_info_json"] = json.dumps(self.session_info, sort_keys=True)
+        attrs.update({f"info_{k}": str(v) for k, v in self.session_info.items()})
+        return attrs
 
 
 @dataclass(frozen=True)

@@ -95,6 +95,7 @@ def prepare(args: argparse.Namespace):
     except BadInput as err:
         raise BadInput(f"--resume: {str(err).removeprefix('resume: ')}" if args.resume else str(err)) from None
     plan, fit = session.plan, session.fit
+    info = _session_info(args, plan) if not session.resuming else {}
     backend = _backend(args.backend, session.seed, plan, fit, rig)
     # fsync protects against power loss; a kill -9 is survived either way (the page cache outlives the
     # process), so the as-fast-as-possible dry runs skip it
@@ -123,13 +124,24 @@ def prepare(args: argparse.Namespace):
                            fit_toe_offset_deg=fit.toe_offset_deg, fit_height_m=fit.height_m,
                            wrist_side=fit.wrist_side, realtime_priority="virtual",
                            hot_path=app.compiled.STATUS[1], rig_path=rig.path if rig is not None else "",
-                           rig_yaml=_read_text(rig.path) if rig is not None else "")
+                           rig_yaml=_read_text(rig.path) if rig is not None else "", session_info=info)
         Path(args.out).mkdir(parents=True, exist_ok=True)
         recorder = SessionRecorder.create(args.out, meta, **options)
     except (RecorderError, SessionFileError, BadInput) as err:
         backend.close()
         raise BadInput(str(err)) from None
     return plan, indices, recorder, fit, args.seed, session.participant, backend
+
+
+def _session_info(args: argparse.Namespace, plan: Plan) -> dict[str, str]:
+    """The protocol's session fields from `--info key=value`; BadInput saying what to pass."""
+    from app.protocol.session_fields import parse_info_args, resolve_info
+
+    given, bad = parse_info_args(list(getattr(args, "info", None) or []))
+    values, problems = resolve_info(plan.session_fields, given)
+    if bad or problems:
+        raise BadInput("; ".join([*bad, *problems]))
+    return values
 
 
 def _read_text(path: str) -> str:
