@@ -8,7 +8,8 @@ at most the last second:
 - two-phase commit per block: append rows and events, flush; then set `n_rows`/`n_events`, flush
   (with `fsync`, each phase also reaches the disk in order: power loss behaves the same);
 - each write covers rows [n_rows, n_rows + block) and resizes to exactly that: a failed write is redone;
-- compressed chunks (gzip + shuffle, format version 2) are each written exactly once, to new space:
+- compressed chunks (gzip + shuffle, format version 2; version 3 adds packed sensor columns and
+  hard-linked ones, see packing.py and begin_trial) are each written exactly once, to new space:
   a chunk holds `min_block_rows` rows, every block but a trial's last is whole chunks, and the
   recorder compresses them itself (`write_direct_chunk`), so no committed chunk is ever rewritten
   (a rewritten compressed chunk moves, and its old place could be reused before the index points
