@@ -41,15 +41,17 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     v = sub.add_parser("validate", help="check protocol files; exit 2 with every problem listed")
-    v.add_argument("protocols", nargs="+", metavar="PROTOCOL")
+    v.add_argument("protocols", nargs="+", metavar="PROTOCOL", help="protocol files (protocols/*.yaml)")
 
     r = sub.add_parser("run", help="run a protocol headless against the simulated rig")
-    r.add_argument("protocol", nargs="?", metavar="PROTOCOL")
+    r.add_argument("protocol", nargs="?", metavar="PROTOCOL", help="the protocol file to run (not with --resume)")
     r.add_argument("--backend", default=None, help="sim (the default: the simulated rig), or a lab's own backend")
     r.add_argument("--rig", default=None, metavar="RIG.yaml",
                    help="the rig file (rigs/*.yaml; e.g. rigs/loopback.yaml for the target emulator)")
     r.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
-    r.add_argument("--participant", default="P00", metavar="ID")
+    r.add_argument("--participant", default=None, metavar="ID",
+                   help="the participant's ID (required, e.g. P07; a dry run: --participant dry-run; "
+                        "--resume takes it from the file)")
     r.add_argument("--seed", type=int, default=0, help="seed of the simulated rig: draws the participant "
                    "from the population and seeds the noise")
     r.add_argument("--participant-state", default=None, metavar="FILE",
@@ -59,30 +61,46 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="run only this block or trial")
     r.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--info", action="append", default=[], metavar="KEY=VALUE",
+                   help="a session field the protocol declares under session_info: (repeatable, e.g. "
+                        "--info experimenter=JW --info session_number=2)")
+    r.add_argument("--lsl", action="store_true",
+                   help="stream telemetry (1 kHz) and markers to the Lab Streaming Layer (docs/recording_format.md)")
+    r.add_argument("--lsl-columns", default=None, metavar="A,B,...",
+                   help="columns of the telemetry stream (default: time, wrist, ankle, gait phase, heel strike)")
+    r.add_argument("--lsl-wait-s", type=float, default=0.0, metavar="S",
+                   help="wait up to S s for LSL consumers (e.g. LabRecorder) at the start, and for them to leave at the end")
     _add_fit_args(r)
 
     a = sub.add_parser("analyze", help="the paper's analysis of a session file", add_help=False)
-    a.add_argument("rest", nargs=argparse.REMAINDER)
+    a.add_argument("rest", nargs=argparse.REMAINDER, help="SESSION.h5 ... and options: teleop analyze --help")
     for name, what in (("cohort", "run protocols for a virtual cohort of simulated participants on Dask"),
                        ("cohort-analyze", "group statistics, power analysis and report of a cohort folder")):
-        sub.add_parser(name, help=what, add_help=False).add_argument("rest", nargs=argparse.REMAINDER)
+        sub.add_parser(name, help=what, add_help=False).add_argument(
+            "rest", nargs=argparse.REMAINDER, help=f"options: teleop {name} --help")
 
     g = sub.add_parser("gui", help="the session GUI on the simulated rig, or on a rig file's (--rig)")
-    g.add_argument("--backend", default="sim", choices=("sim",))
+    g.add_argument("--backend", default="sim", choices=("sim",), help="the rig: sim, the simulated rig")
     g.add_argument("--rig", default=None, metavar="RIG.yaml",
                    help="a rig file (rigs/*.yaml; `loopback` is rigs/loopback.yaml): its backend and device")
-    g.add_argument("--protocol", default=None, metavar="FILE")
-    g.add_argument("--participant", default=None, metavar="ID")
-    g.add_argument("--out", default="sessions", metavar="DIR")
+    g.add_argument("--protocol", default=None, metavar="FILE", help="protocol preselected in the start dialog")
+    g.add_argument("--participant", default=None, metavar="ID", help="participant ID preset in the start dialog")
+    g.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
     g.add_argument("--speed", type=float, default=1.0, help="pace of the simulated rig (multiple of real time)")
-    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")
     g.add_argument("--autostart", action="store_true", help="run the whole protocol without clicks, then exit")
-    g.add_argument("--resume", default=None, metavar="FILE")
+    g.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     g.add_argument("--screen", type=int, default=-1, metavar="N",
                    help="screen for the participant window (default: the last one)")
     g.add_argument("--control", choices=("auto", "process", "inprocess"), default="auto",
                    help="where the 1 kHz loop runs: its own process (default) or a thread (debugging)")
     _add_fit_args(g)
+
+    x = sub.add_parser("export", help="a session file's trials as CSV (one per trial) or one MATLAB .mat file")
+    x.add_argument("session", metavar="SESSION.h5", help="a session file written by teleop run or the GUI")
+    x.add_argument("--to", required=True, choices=("csv", "mat"), help="csv: one file per trial; mat: scipy.io.savemat")
+    x.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for the exported files (default: <session>_csv or <session>_mat beside it)")
 
     from app.devices.rig_cli import add_rig_parser
 
@@ -90,8 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("demo", help="the 2-minute demo protocol on the simulated rig (GUI, or headless)")
     d.add_argument("--headless", action="store_true", help="no GUI even if there is a screen")
-    d.add_argument("--out", default="sessions", metavar="DIR")
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--out", default="sessions", metavar="DIR", help="folder for the session file (default: sessions)")
+    d.add_argument("--seed", type=int, default=0, help="seed of the simulated rig and participant")
     return parser
 
 
@@ -235,6 +253,10 @@ def _main(argv: list[str] | None) -> int:
         return run_command(args)
     if args.command == "demo":
         return cmd_demo(args, parser)
+    if args.command == "export":
+        from app.recording.export import export_command
+
+        return export_command(args.session, args.to, args.out)
     if args.command == "rig":
         from app.devices.rig_cli import rig_command
 

@@ -105,7 +105,8 @@ def lockstep_day2(args: argparse.Namespace) -> None:
         load0 = os.getloadavg()[0]
         t0, c0 = time.perf_counter(), os.times()
         rc = subprocess.call([sys.executable, "-m", "app", "run", str(day2), "--rig", str(rig_path), "--out", out,
-                              "--quiet", *(["--only", args.only] if args.only else [])], cwd=ROOT)
+                              "--quiet", "--participant", "bench", *(["--only", args.only] if args.only else [])],
+                             cwd=ROOT)
         wall = time.perf_counter() - t0
         host_cpu = (os.times().children_user - c0.children_user) + (os.times().children_system - c0.children_system)
         emu_cpu = _cpu_s(proc.pid)

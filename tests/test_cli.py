@@ -98,3 +98,46 @@ def test_bad_files_are_one_line_and_exit_2(tmp_path: Path, argv: list[str]) -> N
     lines = [ln for ln in done.stderr.splitlines() if ln.strip() and "protocol(s) invalid" not in ln
              and "rig file(s) invalid" not in ln]
     assert len(lines) == 1, done.stderr
+
+
+def test_run_without_participant_is_refused_with_what_to_pass(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rc, err = _run(capsys, "run", DEMO, "--quiet", "--out", str(tmp_path / "out"))
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "--participant ID missing" in err and "--participant dry-run" in err
+    assert not list((tmp_path / "out").glob("*.h5"))  # nothing recorded
+
+
+def test_every_command_line_argument_has_help_text() -> None:
+    import argparse
+
+    from app.cli import build_parser
+
+    missing = []
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}")
+            elif not isinstance(action, argparse._HelpAction) and not action.help:
+                missing.append(f"{path} {'/'.join(action.option_strings) or action.dest}")
+
+    walk(build_parser(), "teleop")
+    assert not missing, missing
+
+
+def test_run_writes_a_session_log_beside_the_session_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    protocol = tmp_path / "short.yaml"
+    protocol.write_text("name: short\ndescription: one short trial\nblocks:\n  - name: walk\n    kind: testing\n"
+                        "    posture: walking\n    mode: position\n    haptics: true\n    ilc: {last_s: 1}\n"
+                        "    trials:\n      - {name: passive, trajectory: passive_walking.csv, x_axis: gait, duration_s: 3}\n")
+    assert main(["run", str(protocol), "--participant", "P09", "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    session = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    lines = session.with_suffix(".log").read_text(encoding="utf-8").splitlines()
+    text = [ln.split("  ", 1)[1] for ln in lines]
+    assert text[0] == f"session file {session.name}"
+    assert text[1].startswith("session start: participant P09, protocol short")
+    assert text[2] == "trial 1 start: walk/passive (position, walking, haptics on, 3 s)"
+    assert text[3] == "trial 1 at 2.000 s: iterative learning on"
+    assert text[4].startswith("trial 1 end: walk/passive completed after 3.000 s")
+    assert text[5] == "session end: completed, 1 trial(s) run" and text[-1] == "teleop run ended: file closed"

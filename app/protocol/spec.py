@@ -338,6 +338,8 @@ class Plan:
     trials: tuple[TrialSpec, ...]
     checklists: tuple[tuple[str, tuple[str, ...]], ...] = ()
     """(block, its `checklist:` items) for the blocks that list any: ticked before the block's first trial."""
+    session_fields: tuple = ()
+    """The protocol's `session_info:` fields (`app.protocol.session_fields.SessionField`), in file order."""
 
     def checklist(self, block: str) -> tuple[str, ...]:
         return next((items for name, items in self.checklists if name == block), ())

@@ -5,6 +5,7 @@ attributes, a trial group's attributes, the format's name and version. The 1 kHz
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -14,10 +15,12 @@ from app.core.vocabulary import FINAL_TRIAL_STATUSES, TrialStatus
 from app.core.vocabulary import SESSION_STATUSES as _SESSION_STATUSES
 
 FORMAT_NAME = "teleop-session"
-FORMAT_VERSION = 2
-"""2: chunks compressed (gzip + shuffle), flags as uint8, fill-only chunks not stored; 1: uncompressed,
-flags as an HDF5 enum (bool). The reader reads both."""
-FORMAT_VERSIONS = (1, 2)
+FORMAT_VERSION = 3
+"""3: as 2, and a trial may store sensor columns as the rig's int32 counts (`scale_factor` or
+`counts_per_unit`, `add_offset`; app/recording/packing.py) and a column equal to another by
+construction as a hard link to it (`display_x`); 2: chunks compressed (gzip + shuffle), flags as uint8,
+fill-only chunks not stored; 1: uncompressed, flags as an HDF5 enum (bool). The reader reads all three."""
+FORMAT_VERSIONS = (1, 2, 3)
 TRIALS_GROUP = "trials"
 EVENTS_DATASET = "events"
 
@@ -66,9 +69,11 @@ class SessionMeta:
     software_version: str = app.__version__
     start_time: str = field(default_factory=now_iso)
     """ISO 8601 with timezone; also names the file."""
+    session_info: dict[str, str] = field(default_factory=dict)
+    """The protocol's `session_info:` fields as given (`teleop run --info key=value`, the start dialog)."""
 
     def root_attrs(self) -> dict[str, object]:
-        return {
+        attrs: dict[str, object] = {
             "format": FORMAT_NAME,
             "format_version": FORMAT_VERSION,
             "participant": self.participant,
@@ -90,6 +95,9 @@ class SessionMeta:
             "rig_yaml": self.rig_yaml,
             "participant_model_json": self.participant_model_json,
         }
+        attrs["session_info_json"] = json.dumps(self.session_info, sort_keys=True)
+        attrs.update({f"info_{k}": str(v) for k, v in self.session_info.items()})
+        return attrs
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,11 @@ two-phase commit (the reasoning is in app/recording/recorder.py and docs/recordi
 
 from __future__ import annotations
 
+import itertools
 import math
 import zlib
+from collections.abc import Callable
+from concurrent.futures import Future
 from typing import TYPE_CHECKING
 
 import h5py
@@ -13,6 +16,7 @@ import numpy as np
 from app.recording import diskspace
 from app.recording.diskspace import is_enospc
 from app.recording.h5layout import EVENT_DTYPE, SEVERITY, RecorderError
+from app.recording.packing import EXACT_SUFFIX, Packing
 from app.recording.records import EVENTS_DATASET, TRIAL_STATUSES, TrialAttrs
 from app.recording.schema import COLUMN_OFFSETS, COLUMNS, ROW_FIELDS, ROW_LEN
 
@@ -31,32 +35,39 @@ def _append(d: h5py.Dataset, n0: int, values: np.ndarray) -> None:
 
 def _encode(values: np.ndarray, shuffle: bool, level: int) -> bytes | None:
     """One chunk as HDF5's filter pipeline (shuffle, then deflate) would store it; None when it holds
-    only the fill value (NaN for floats, 0 for flags): such a chunk is not written."""
-    if shuffle:
-        if np.isnan(values).all():
-            return None
+    only the fill value (NaN for floats, 0 for flags and counts): such a chunk is not written."""
+    if np.isnan(values).all() if values.dtype.kind == "f" else not values.any():
+        return None
+    if shuffle and values.dtype.itemsize > 1:
         raw = values.view(np.uint8).reshape(-1, values.dtype.itemsize).T.tobytes()
     else:
-        if not values.any():
-            return None
         raw = values.tobytes()
     return zlib.compress(raw, level) if level else raw
 
 
+_Job = tuple[h5py.h5d.DatasetID, int, int, np.ndarray, bool]
+"""(dataset, first row, width, chunk values, whether it is a `.exact` chunk)."""
+_Encoded = list[tuple[h5py.h5d.DatasetID, int, int, "bytes | None", bool]]
+
+
 class _Column:
-    """One dataset of the trial as the writer sees it."""
+    """One dataset of the trial as the writer sees it (a packed sensor column also has its `.exact`)."""
 
-    __slots__ = ("name", "dsid", "lo", "hi", "width", "flag", "fill")
+    __slots__ = ("name", "dsid", "lo", "hi", "width", "flag", "fill", "packing", "exact_dsid")
 
-    def __init__(self, name: str, d: h5py.Dataset, lo: int, width: int, flag: bool) -> None:
+    def __init__(self, name: str, g: h5py.Group, lo: int, width: int, flag: bool) -> None:
+        d = g[name]
         self.name, self.dsid, self.lo, self.hi, self.width, self.flag = name, d.id, lo, lo + width, width, flag
         self.fill = 0 if flag else math.nan
+        self.packing = None if flag else Packing.from_attrs(d.attrs)
+        self.exact_dsid = g[name + EXACT_SUFFIX].id if self.packing is not None else None
 
 
 class TrialWriter:
     """Appends one trial's rows and events; `end` closes the trial."""
 
-    def __init__(self, rec: SessionRecorder, group: h5py.Group, attrs: TrialAttrs) -> None:
+    def __init__(self, rec: SessionRecorder, group: h5py.Group, attrs: TrialAttrs,
+                 links: dict[str, str] | None = None) -> None:
         self.rec = rec
         self.group = group.name
         """Full HDF5 path of the trial's group."""
@@ -70,11 +81,19 @@ class TrialWriter:
         self.chunks_written = 0
         self.chunks_skipped = 0
         """Chunks holding only the fill value, not written (they read as NaN / 0)."""
+        self.chunks_exact = 0
+        """Chunks of packed columns that also stored their float64 values (counts could not hold them)."""
         self._g = group
-        self._columns = [_Column(col.name, group[col.name], COLUMN_OFFSETS[col.name], col.width, col.kind == "bool")
-                         for col in COLUMNS]
+        links = links or {}
+        self._columns = [_Column(col.name, group, COLUMN_OFFSETS[col.name], col.width, col.kind == "bool")
+                         for col in COLUMNS if col.name not in links]
+        self._links = [(name, COLUMN_OFFSETS[name], COLUMN_OFFSETS[source]) for name, source in links.items()]
+        """(column, its row index, the row index of the column it is a hard link to): checked per block."""
         self._events_ds = group[EVENTS_DATASET]
         self._rows: list[tuple[float | bool, ...]] = []
+        self._ahead: list[Future[_Encoded]] = []
+        """With a compression pool: the encoding of the buffer's first whole chunks, started as each filled
+        (the pool converts and compresses them while the loop goes on; only `_write` touches the file)."""
         self._events: list[tuple[float, str, str]] = []
         self._pending: dict[str, object] = {}
         self._last_time_s = 0.0
@@ -82,6 +101,9 @@ class TrialWriter:
         self._check_at = rec.min_block_rows
         self._check_every = max(1, min(250, rec.min_block_rows))
         self._ended = False
+        self.clock_stamp: Callable[[], float] | None = None
+        """A clock to stamp with every block (LSL's `local_clock` with `--lsl`): an `lsl_clock` event at
+        the newest row's time, its detail the clock's reading."""
 
     def append(self, row: tuple[float | bool, ...]) -> None:
         """One tick: a flat tuple of ROW_LEN floats/bools in the order of ROW_FIELDS."""
@@ -143,6 +165,7 @@ class TrialWriter:
             if len(self._rows) > cap:
                 self.rows_dropped += len(self._rows) - cap
                 del self._rows[cap:]
+                del self._ahead[cap // rec.chunk_rows :]
             self._check_at = len(self._rows) + self._check_every
             return
         n = len(self._rows)
@@ -150,26 +173,47 @@ class TrialWriter:
             self._write(final=False)
         else:
             self._check_at = min(n + self._check_every, rec.max_block_rows)
+            self._encode_ahead()
+
+    def _encode_ahead(self) -> None:
+        """Hand each whole chunk buffered since the last commit to the pool, once."""
+        pool, c = self.rec._pool, self.rec.chunk_rows
+        if pool is None:
+            return
+        rows, ahead, n0 = self._rows, self._ahead, self.rows_committed
+        while (len(ahead) + 1) * c <= len(rows):
+            k = len(ahead)
+            ahead.append(pool.submit(self._encode_rows, rows[k * c : (k + 1) * c], n0 + k * c))
 
     def _block(self, rows: list[tuple[float | bool, ...]]) -> np.ndarray:
         """The rows as a (ROW_LEN, n) array: one contiguous line per scalar."""
+        lengths = set(map(len, rows))
         try:
-            block = np.array(rows, dtype=np.float64)
-        except ValueError:
+            if lengths != {ROW_LEN}:
+                raise ValueError
+            flat = np.fromiter(itertools.chain.from_iterable(rows), np.float64, count=len(rows) * ROW_LEN)
+            block = flat.reshape(len(rows), ROW_LEN)
+        except (ValueError, TypeError):
             block = np.empty(0)
         if block.ndim != 2 or block.shape[1] != ROW_LEN:
-            bad = sorted(set(map(len, rows)) - {ROW_LEN})
+            bad = sorted(lengths - {ROW_LEN})
             raise RecorderError(
                 f"trial {self.attrs.key}: rows must hold {ROW_LEN} values in the order of "
                 f"app.recording.schema.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); got rows of length {bad}"
             )
         return block
 
-    def _chunks(self, block: np.ndarray, n0: int) -> list[tuple[_Column, int, np.ndarray]]:
-        """(column, first row, chunk values padded to whole chunks) of every chunk of the block."""
+    def _chunks(self, block: np.ndarray, n0: int) -> list[_Job]:
+        """(dataset, first row, width, chunk values padded to whole chunks) of every chunk of the block;
+        a packed column's chunk is its counts, plus its float64 values in `.exact` when the counts do
+        not give them back bit for bit (packing.py)."""
         c = self.rec.chunk_rows
         n = block.shape[0]
         pad = -n % c
+        for name, at, source in self._links:
+            if not np.array_equal(block[:, at], block[:, source], equal_nan=True):
+                raise RecorderError(f"trial {self.attrs.key}: {name} is recorded as a link to {ROW_FIELDS[source]} "
+                                    f"but a row holds a different value; record it without the link")
         jobs = []
         for col in self._columns:
             values = block[:, col.lo] if col.width == 1 else block[:, col.lo : col.hi]
@@ -178,28 +222,51 @@ class TrialWriter:
                 tail = np.full((pad, *values.shape[1:]), col.fill, dtype=values.dtype)
                 values = np.concatenate([values, tail])
             for i in range(0, n + pad, c):
-                jobs.append((col, n0 + i, values[i : i + c]))
+                chunk = values[i : i + c]
+                if col.packing is not None:
+                    counts, exact = col.packing.pack(chunk)
+                    jobs.append((col.dsid, n0 + i, col.width, counts, False))
+                    if not exact:
+                        jobs.append((col.exact_dsid, n0 + i, col.width, chunk, True))  # type: ignore[arg-type]
+                else:
+                    jobs.append((col.dsid, n0 + i, col.width, chunk, False))
         return jobs
 
-    def _write_rows(self, block: np.ndarray, n0: int) -> None:
-        """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once."""
-        rec = self.rec
-        jobs = self._chunks(block, n0)
-        level = rec.gzip_level
+    def _encode_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> _Encoded:
+        """Rows n0… as their chunks, compressed: (dataset, first row, width, bytes or None for a
+        fill-only chunk, whether it is a `.exact` chunk). No HDF5 call: the pool may run it."""
+        level = self.rec.gzip_level
+        return [(dsid, row0, width, _encode(values, level > 0, level), exact)
+                for dsid, row0, width, values, exact in self._chunks(self._block(rows), n0)]
 
-        def encode(job: tuple[_Column, int, np.ndarray]) -> bytes | None:
-            return _encode(job[2], not job[0].flag and level > 0, level)
-
-        encoded = list(rec._pool.map(encode, jobs)) if rec._pool is not None else [encode(j) for j in jobs]
-        n_end = n0 + block.shape[0]
+    def _write_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> None:
+        """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once. The
+        chunks the pool encoded ahead are taken as they are; the rest are encoded now (by the pool too)."""
+        rec, c, n = self.rec, self.rec.chunk_rows, len(rows)
+        ready = min(len(self._ahead), n // c)
+        parts = [f.result() for f in self._ahead[:ready]]  # a bad row raises here, before any write
+        rest = [rows[i : min(i + c, n)] for i in range(ready * c, n, c)]
+        if rec._pool is not None and rest:  # the pool compresses the chunks of every column in parallel
+            level = rec.gzip_level
+            jobs = [j for k, part in enumerate(rest) for j in self._chunks(self._block(part), n0 + (ready + k) * c)]
+            data = rec._pool.map(lambda job: _encode(job[3], level > 0, level), jobs)
+            parts.append([(d, r, w, b, x) for (d, r, w, _, x), b in zip(jobs, data, strict=True)])
+        else:
+            parts += [self._encode_rows(part, n0 + (ready + k) * c) for k, part in enumerate(rest)]
+        del self._ahead[:ready]
+        n_end = n0 + n
         for col in self._columns:
             col.dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
-        for (col, row0, _), data in zip(jobs, encoded, strict=True):
-            if data is None:
-                self.chunks_skipped += 1
-                continue
-            col.dsid.write_direct_chunk((row0,) if col.width == 1 else (row0, 0), data)
-            self.chunks_written += 1
+            if col.exact_dsid is not None:
+                col.exact_dsid.set_extent((n_end,) if col.width == 1 else (n_end, col.width))
+        for part in parts:
+            for dsid, row0, width, data, exact in part:
+                if data is None:
+                    self.chunks_skipped += 1
+                    continue
+                dsid.write_direct_chunk((row0,) if width == 1 else (row0, 0), data)
+                self.chunks_written += 1
+                self.chunks_exact += exact
 
     def _write(self, final: bool) -> None:
         """Phase 1: append the buffered rows (whole chunks; at the end all) and events, flush.
@@ -207,12 +274,14 @@ class TrialWriter:
         rec = self.rec
         rows = self._rows
         n = len(rows) if final else len(rows) // rec.chunk_rows * rec.chunk_rows
+        if self.clock_stamp is not None and n:
+            self._events.append((float(rows[-1][0]), "lsl_clock", repr(float(self.clock_stamp()))))
         n_ev = len(self._events)
         n0, e0 = self.rows_committed, self.events_committed
         attrs = dict(self._pending)
         if rec.broken:
             self.rows_dropped += len(rows)
-            self._rows, self._events, self._pending = [], [], {}
+            self._rows, self._events, self._pending, self._ahead = [], [], {}, []
             return
         if n and not rec.check_room(n * ROW_LEN * 8):
             if final:  # the reserve is free now: the rows after the last commit go in as far as they fit
@@ -220,21 +289,21 @@ class TrialWriter:
                 n = max(0, min(n, room // (2 * ROW_LEN * 8)))
             else:
                 n = 0  # kept in memory for the trial's end
-        block = self._block(rows[:n]) if n else None
-        if block is not None:
+        written = n > 0
+        if written:
             full_before = rec.disk_full
             try:
-                self._write_rows(block, n0)
+                self._write_rows(rows[:n], n0)
             except SEVERITY as exc:
                 if not is_enospc(exc):
                     raise
                 rec.mark_disk_full(f"disk full: writing {rec.path.name} failed (no space left on the device)")
             if rec.disk_full and not full_before:  # the write failed: its rows do not count
-                block = None
+                written = False
             else:
-                self._last_time_s = float(block[-1, 0])
+                self._last_time_s = float(rows[n - 1][0])
                 attrs.setdefault("duration_s", self._last_time_s)
-        n = 0 if block is None else n
+        n = n if written else 0
         if n_ev:
             _append(self._events_ds, e0, np.array(self._events, dtype=EVENT_DTYPE))
         if n or n_ev:
@@ -253,6 +322,8 @@ class TrialWriter:
             self.block_rows.append(n)
         self.rows_dropped += len(rows) - n if final else 0
         self._rows = [] if final else rows[n:]
+        if final or n:
+            self._ahead = []  # all taken (or their rows are gone)
         self._events, self._pending = [], {}
         self._last_write = rec.clock()
         self._check_at = rec.min_block_rows

@@ -82,9 +82,12 @@ def prepare(args: argparse.Namespace):
 
     if not args.resume and not args.protocol:
         raise BadInput("give a PROTOCOL file to run, or --resume FILE")
+    if not args.resume and not args.participant:  # a dry run must never pass for a participant's session
+        raise BadInput("--participant ID missing: give the participant's ID (e.g. --participant P07); "
+                       "for a dry run name it so (e.g. --participant dry-run); `teleop demo` needs none")
     rig = _rig(args)
     args.backend = rig.backend if rig is not None else (args.backend or "sim")
-    setup = SessionSetup(participant=args.participant, protocol_path=args.protocol or "", out_dir=args.out,
+    setup = SessionSetup(participant=args.participant or "", protocol_path=args.protocol or "", out_dir=args.out,
                          toe_offset_deg=args.toe_offset_deg, height_m=args.height_m, wrist_side=args.wrist_side,
                          resume_path=args.resume or "", backend=args.backend, seed=args.seed,
                          rig_device=rig.device if rig is not None else None)
@@ -93,6 +96,7 @@ def prepare(args: argparse.Namespace):
     except BadInput as err:
         raise BadInput(f"--resume: {str(err).removeprefix('resume: ')}" if args.resume else str(err)) from None
     plan, fit = session.plan, session.fit
+    info = _session_info(args, plan) if not session.resuming else {}
     backend = _backend(args.backend, session.seed, plan, fit, rig)
     from app.runtime.participant_model import (
         ParticipantStateError,
@@ -111,8 +115,9 @@ def prepare(args: argparse.Namespace):
     # process), so the as-fast-as-possible dry runs skip it
     fsync = args.speed != "max"
     # as fast as possible (virtual clock): 16000-row chunks (fewer, better compressed; a crash loses at
-    # most a block, as before) compressed by two threads; paced runs keep 1000-row chunks (one a second)
-    options = {"fsync": fsync}
+    # most a block, as before) compressed by two threads; paced runs keep 1000-row chunks (one a second),
+    # each compressed by a pool thread as soon as it fills (trial_writer.py)
+    options = {"fsync": fsync, "threads": 1}  # chunks converted and compressed off the loop's thread
     if args.speed == "max":
         options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
     try:
@@ -133,7 +138,7 @@ def prepare(args: argparse.Namespace):
                            fit_toe_offset_deg=fit.toe_offset_deg, fit_height_m=fit.height_m,
                            wrist_side=fit.wrist_side, realtime_priority="virtual",
                            hot_path=app.compiled.STATUS[1], rig_path=rig.path if rig is not None else "",
-                           rig_yaml=_read_text(rig.path) if rig is not None else "",
+                           rig_yaml=_read_text(rig.path) if rig is not None else "", session_info=info,
                            participant_model_json=participant_model_json(args.backend, args.seed, learned,
                                                                          state_path, taught_by))
         Path(args.out).mkdir(parents=True, exist_ok=True)
@@ -142,6 +147,17 @@ def prepare(args: argparse.Namespace):
         backend.close()
         raise BadInput(str(err)) from None
     return plan, indices, recorder, fit, args.seed, session.participant, backend
+
+
+def _session_info(args: argparse.Namespace, plan: Plan) -> dict[str, str]:
+    """The protocol's session fields from `--info key=value`; BadInput saying what to pass."""
+    from app.protocol.session_fields import parse_info_args, resolve_info
+
+    given, bad = parse_info_args(list(getattr(args, "info", None) or []))
+    values, problems = resolve_info(plan.session_fields, given)
+    if bad or problems:
+        raise BadInput("; ".join([*bad, *problems]))
+    return values
 
 
 def _read_text(path: str) -> str:
@@ -174,9 +190,39 @@ def speed_summary(simulated_s: float, wall_s: float, cpu_s: float) -> str:
             f"CPU {cpu_s:.1f} s, {factor(cpu_s)}); hot path {app.compiled.STATUS[1]}")
 
 
+def _check_lsl(args: argparse.Namespace) -> None:
+    if not getattr(args, "lsl", False):
+        return
+    from app.runtime.lsl import check_columns
+
+    args.lsl_columns = [c for c in (args.lsl_columns or "").split(",") if c] or None
+    if args.lsl_columns is None:
+        from app.runtime.lsl import DEFAULT_COLUMNS
+
+        args.lsl_columns = list(DEFAULT_COLUMNS)
+    bad = check_columns(args.lsl_columns)
+    if bad:
+        raise BadInput(f"--lsl-columns: {', '.join(bad)} not a column; allowed: the datasets of "
+                       "docs/recording_format.md (e.g. wrist_angle_deg,ankle_torque_nm)")
+    try:
+        import pylsl  # noqa: F401
+    except (ImportError, RuntimeError) as err:
+        raise BadInput(f"--lsl: pylsl cannot load liblsl ({err}); pip install pylsl") from None
+
+
+def _lsl_sink(args: argparse.Namespace):
+    """The LSL outlets of `--lsl` (app/runtime/lsl.py), or None."""
+    if not getattr(args, "lsl", False):
+        return None
+    from app.runtime.lsl import LslSink
+
+    return LslSink(args.lsl_columns, wait_s=args.lsl_wait_s)
+
+
 def run_command(args: argparse.Namespace) -> int:
     try:
         clock = make_clock(args.speed)
+        _check_lsl(args)
         plan, indices, recorder, fit, seed, participant, backend = prepare(args)
         if hasattr(backend, "link_stats"):  # a hardware target paces the loop: read() blocks for its packet
             clock = VirtualClock()
@@ -196,9 +242,15 @@ def run_command(args: argparse.Namespace) -> int:
     recorder.on_disk_full = stop.interrupt  # the trial ramps out at once and ends `interrupted`
     total_s = sum(plan.trials[i].duration_s for i in indices)
     subs = [] if args.quiet else [ConsoleProgress(total_s=total_s)]
-    from app.recording.sink import RecorderSink
+    from app.recording.sink import RecorderSink, sensor_packings
 
-    sink = Fanout([RecorderSink(recorder, getattr(backend, "link_stats", None)), *subs])
+    lsl = _lsl_sink(args)
+    recorder_sink = RecorderSink(recorder, getattr(backend, "link_stats", None), sensor_packings(backend),
+                                 clock_stamp=lsl.local_clock if lsl is not None else None)
+    from app.runtime.session_log import SessionLog
+
+    log = SessionLog(recorder.path)
+    sink = Fanout([recorder_sink, log, *([lsl] if lsl is not None else []), *subs])
     from app.devices.arming import ArmingRefused
     from app.recording.recorder import RecorderError
 
@@ -225,6 +277,8 @@ def run_command(args: argparse.Namespace) -> int:
             print(f"teleop run: {not_saved}", file=sys.stderr)
         for s, h in old.items():
             signal.signal(s, h)
+        log.close(f"teleop run ended: {refused or failed or recorder.disk_full or 'file closed'}"
+                  + (f" (signal {got_signal[0]})" if got_signal else ""))
     if refused:
         print(f"teleop run: {refused}", file=sys.stderr)
         print(recorder.path)

@@ -23,7 +23,7 @@ import numpy as np
 from PySide6.QtCore import QObject, QTimer, Signal
 
 from app.recording.recorder import SessionRecorder
-from app.recording.sink import RecorderSink
+from app.recording.sink import RecorderSink, sim_packings
 from app.runtime.control.api import Abort, ControlLink, Quit, StartTrial
 from app.runtime.control.latch import EStopLatch
 from app.runtime.control.rig_link import ArmingFailed, LinkStats, LinkStatus
@@ -80,7 +80,9 @@ class SessionRunner(QObject, RunnerCommands, TrialReview):
         self._reasons: dict[int, str] = {}
         self.recorder = recorder
         self._link_stats: dict[str, float] = {}
-        self.sink = RecorderThread(RecorderSink(recorder, self._trial_link_stats))
+        sim = session.setup.backend == "sim"  # the same packed sensor columns as `teleop run` (format 3)
+        packings = sim_packings(self.plan.trials[0].device if self.plan.trials else None) if sim else {}
+        self.sink = RecorderThread(RecorderSink(recorder, self._trial_link_stats, packings=packings))
         self._write_failed = False
         self.model = SessionModel(self.plan, session.recorded, session.start_index)
         self.live = LiveTrial()
