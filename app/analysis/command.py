@@ -20,8 +20,8 @@ from typing import Any
 
 from app.analysis.benchtop_report import render_benchtop, static_figure, static_results
 from app.analysis.bode_plot import bode_figure, trace_figure
-from app.analysis.figures import SavedFigure, cycle_traces, rms_bars, safe_stem, save
 from app.analysis.cycles_csv import write_cycles_csv
+from app.analysis.figures import SavedFigure, cycle_traces, rms_bars, safe_stem, save
 from app.analysis.report import write_report
 from app.analysis.session import AnalysisInputError, SessionAnalysis, analyse_session, analyse_sessions
 from app.analysis.stats import Thresholds, ThresholdsError, load_thresholds

@@ -27,7 +27,6 @@ from app.core.params import DeviceParams, Gains, ParameterError
 from app.protocol import benchchecks, checks
 from app.protocol.describe import describe_plan
 from app.protocol.errors import ProtocolError, Report
-from app.protocol.session_fields import read_session_fields
 from app.protocol.schema import (
     ALLOWED_MODES,
     BLOCK_KEYS,
@@ -54,6 +53,7 @@ from app.protocol.schema import (
     read_text,
     require_map,
 )
+from app.protocol.session_fields import read_session_fields
 from app.protocol.spec import KINDS, X_AXES, Plan, TrialSpec
 from app.protocol.textfile import PROTOCOL_MAX_BYTES, InputFileError, read_text_file
 from app.protocol.trajref import TrajectoryReader

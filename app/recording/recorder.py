@@ -25,7 +25,6 @@ reason "disk full", every committed block readable.
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import time
@@ -35,7 +34,6 @@ from datetime import datetime
 from pathlib import Path
 
 import h5py
-import numpy as np
 
 from app.recording import diskspace
 from app.recording.diskspace import DiskFull, is_enospc
@@ -49,18 +47,18 @@ from app.recording.h5layout import (  # noqa: F401 - the layout's constants, re-
     MAX_BLOCK_ROWS,
     RecorderError,
     add_trial_datasets,
-    check_links,
     attr_int,
+    check_links,
     close_quietly,
     create_file,
     cut_to_commit,
     fsync_path,
 )
 from app.recording.h5layout import SEVERITY as _SEVERITY
+from app.recording.packing import Packing
 from app.recording.provenance import provenance
 from app.recording.reader import read_session, writer_identity
 from app.recording.records import (
-    EVENTS_DATASET,
     FORMAT_VERSION,
     RUNNING,
     SESSION_STATUSES,
@@ -69,7 +67,6 @@ from app.recording.records import (
     TrialAttrs,
     now_iso,
 )
-from app.recording.packing import Packing
 from app.recording.trial_writer import TrialWriter
 
 

@@ -20,7 +20,17 @@ import time
 from collections.abc import Sequence
 
 from app.recording.schema import BY_NAME, COLUMN_OFFSETS, column_units
-from app.runtime.stream import HeelStrike, IlcOn, Record, RowWriter, Safety, SessionEnd, SessionStart, TrialEnd, TrialStart
+from app.runtime.stream import (
+    HeelStrike,
+    IlcOn,
+    Record,
+    RowWriter,
+    Safety,
+    SessionEnd,
+    SessionStart,
+    TrialEnd,
+    TrialStart,
+)
 
 DEFAULT_COLUMNS = ("time_s", "wrist_angle_deg", "wrist_desired_deg", "wrist_torque_cmd_nm", "ankle_angle_deg",
                    "ankle_desired_deg", "ankle_torque_nm", "ankle_torque_desired_nm", "gait_phase_pct",

@@ -5,11 +5,21 @@ is flushed as it is written, so a crash keeps the log up to its last line. A res
 
 from __future__ import annotations
 
+import contextlib
 from datetime import datetime
 from pathlib import Path
 from typing import TextIO
 
-from app.runtime.stream import IlcOn, Record, RowWriter, Safety, SessionEnd, SessionStart, TrialEnd, TrialStart
+from app.runtime.stream import (
+    IlcOn,
+    Record,
+    RowWriter,
+    Safety,
+    SessionEnd,
+    SessionStart,
+    TrialEnd,
+    TrialStart,
+)
 
 
 def log_path(session_path: str | Path) -> Path:
@@ -63,8 +73,6 @@ class SessionLog:
         if last:
             self.line(last)
         if self._fh is not None:
-            try:
+            with contextlib.suppress(OSError):  # the log never stops a run
                 self._fh.close()
-            except OSError:
-                pass
             self._fh = None
