@@ -10,26 +10,14 @@ not tuned to make a controller look good. The one calibrated value is the partic
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
-from app.core.params import DeviceParams, ParameterError
+from app.core.params import DeviceParams
+from app.devices.sim.param_checks import _check, _require
+from app.devices.sim.sensor_params import SensorSimParams
 
-
-def _check(obj: object) -> None:
-    """Every numeric field finite and non-negative (all of these are magnitudes)."""
-    for f in fields(obj):  # type: ignore[arg-type]
-        v = getattr(obj, f.name)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            continue
-        if not math.isfinite(v):
-            raise ParameterError(f"{type(obj).__name__}.{f.name}: must be a finite number, got {v!r}")
-        if v < 0:
-            raise ParameterError(f"{type(obj).__name__}.{f.name}: must not be negative, got {v!r}")
-
-
-def _require(obj: object, name: str, ok: bool, why: str) -> None:
-    if not ok:
-        raise ParameterError(f"{type(obj).__name__}.{name}: {why}, got {getattr(obj, name)!r}")
+__all__ = ["GaitSimParams", "PostureSimParams", "ProsthesisSimParams", "SensorSimParams", "SimParams",
+           "WristSimParams", "cable_compensation_deg_per_nm"]
 
 
 @dataclass(frozen=True)
@@ -353,52 +341,6 @@ class WristSimParams:
         """J = hand + exoskeleton + rotor reflected through the capstan (×ratio²)."""
         return (self.hand_inertia_kg_m2 + self.exo_inertia_kg_m2
                 + self.motor_rotor_inertia_kg_m2 * device.capstan_ratio ** 2)
-
-
-@dataclass(frozen=True)
-class SensorSimParams:
-    """Encoders and strain gauges."""
-
-    digit_encoder_resolution_deg: float = 0.18
-    """Digit encoders (paper Sec. IV-B: RM08 on each digit, 0.18°)."""
-    motor_encoder_resolution_deg: float = 360.0 / 8192.0
-    """Motor drum encoders (assumption: 2048-line incremental encoder on the Kollmorgen servo, ×4)."""
-    strain_gauge_noise_sd_nm: float = 0.4
-    """White noise of each digit strain gauge (assumed range: 0.3–0.6 N·m; bridge amplifier noise)."""
-    strain_gauge_resolution_nm: float = 0.05
-    """Quantization of the strain-gauge reading (assumed; ADC step)."""
-    strain_gauge_gain_error_sd: float = 0.06
-    """SD of each gauge's calibration gain error, drawn once per seed (assumption: a calibration with
-    known weights on a lever whose effective length is known to a few millimetres of 5–18 cm)."""
-    strain_gauge_gain_error_max: float = 0.15
-    """Clip of that gain error (assumption)."""
-    strain_gauge_offset_sd_nm: float = 0.2
-    """SD of each gauge's residual zero offset after taring, drawn once per seed (assumption)."""
-    strain_gauge_hysteresis_fraction: float = 0.165
-    """η: load-proportional hysteresis of each gauge's reading, a play operator of half-width η·τ: on
-    loading the gauge reads up to η·τ low, on unloading up to η·τ high (the bonded gauge's and the
-    digit structure's hysteresis, and the share of the load the digit's pivot and cable anchor carry
-    by friction, which reverses with the direction of loading). Zero at zero load, so the heel-strike
-    and toe-off thresholds still work. The one calibrated gauge value: the paper does not break its
-    1.7 N·m down; with the gain error above it is sized so that the benchtop accuracy test (Sec. IV-A,
-    known torques 0–15 N·m) gives ≈ 1.7 N·m RMS (√(0.4² + 0.2² + 0.3² + (0.06·9.1)² + (η·9.1)²), 9.1 N·m
-    the RMS of the test's torques; see docs/simulation.md for the measured figures). Bounded above by the
-    benchtop torque response: the hysteresis lags the torque loop (η 0.17 with k_p 14 lagged 81° at 10 Hz)."""
-    strain_gauge_drift_sd_nm: float = 0.3
-    """Stationary SD of each gauge's slow zero drift (Ornstein–Uhlenbeck, from 0 at taring): the
-    bridge's thermal drift as the digit warms and cools (assumption; a drift near the 1.5 N·m
-    re-arming threshold of heel-strike detection would break gait detection, which the paper's rig did not)."""
-    strain_gauge_drift_tau_s: float = 30.0
-    """Correlation time of that drift (assumption: thermal, tens of seconds)."""
-
-    def __post_init__(self) -> None:
-        _check(self)
-        for name in ("digit_encoder_resolution_deg", "motor_encoder_resolution_deg", "strain_gauge_resolution_nm"):
-            _require(self, name, getattr(self, name) > 0, "must be positive")
-        _require(self, "strain_gauge_gain_error_max", self.strain_gauge_gain_error_max <= 0.2, "must be within 0–0.2")
-        _require(self, "strain_gauge_drift_tau_s", self.strain_gauge_drift_tau_s > 0.0, "must be positive")
-        _require(self, "strain_gauge_hysteresis_fraction", self.strain_gauge_hysteresis_fraction < 0.5,
-                 "must be within 0–0.5")
 
 
 @dataclass(frozen=True)
