@@ -60,7 +60,7 @@ def test_run_refuses_a_bad_protocol_with_exit_2_and_writes_nothing(tmp_path, cap
     bad = tmp_path / "bad.yaml"
     bad.write_text(SHORT.read_text().replace("mode: torque", "mode: impedance"))
     out = tmp_path / "out"
-    rc, stdout, err = _teleop(capsys, "run", str(bad), "--out", str(out), "--quiet")
+    rc, stdout, err = _teleop(capsys, "run", str(bad), "--participant", "dry-run", "--out", str(out), "--quiet")
     assert rc == 2 and stdout == ""
     assert len(err.strip().splitlines()) >= 1 and f"{bad}:" in err and "mode" in err, err
     assert not out.exists() or not any(out.iterdir()), "nothing starts on an invalid protocol"
@@ -69,7 +69,7 @@ def test_run_refuses_a_bad_protocol_with_exit_2_and_writes_nothing(tmp_path, cap
 @pytest.mark.parametrize("only, want", [("walking/passive", [("walking/passive", 8000)]),
                                         ("torque", [("torque/more_pf", 3000)])])
 def test_run_only_runs_that_trial_or_block(tmp_path, capsys, only, want):
-    rc, stdout, err = _teleop(capsys, "run", str(SHORT), "--out", str(tmp_path), "--only", only, "--quiet")
+    rc, stdout, err = _teleop(capsys, "run", str(SHORT), "--participant", "dry-run", "--out", str(tmp_path), "--only", only, "--quiet")
     assert rc == 0, err
     path = Path(stdout.strip().splitlines()[-1])
     assert [(k, n) for k, _, n in _groups(path)] == want
@@ -80,7 +80,7 @@ def test_run_only_runs_that_trial_or_block(tmp_path, capsys, only, want):
                                            ("nope", "blocks are: seated, torque, walking")])
 def test_run_only_with_an_unknown_name_exits_2_naming_what_exists(tmp_path, capsys, only, allowed):
     """Before, an unknown trial of a known block listed the blocks, not the block's trials."""
-    rc, stdout, err = _teleop(capsys, "run", str(SHORT), "--out", str(tmp_path), "--only", only, "--quiet")
+    rc, stdout, err = _teleop(capsys, "run", str(SHORT), "--participant", "dry-run", "--out", str(tmp_path), "--only", only, "--quiet")
     assert rc == 2 and stdout == "" and len(err.strip().splitlines()) == 1, err
     assert allowed in err, err
     assert not list(tmp_path.glob("*.h5"))
@@ -124,7 +124,7 @@ class _LinkDropsAt(Backend):
 def test_run_exits_3_when_a_trial_fails_and_the_file_says_why(tmp_path, capsys, monkeypatch):
     real = app.devices.factory.make_backend
     monkeypatch.setattr(app.devices.factory, "make_backend", lambda *a, **kw: _LinkDropsAt(real(*a, **kw), 3000 + 2500))
-    rc, stdout, err = _teleop(capsys, "run", str(SHORT), "--out", str(tmp_path), "--quiet")
+    rc, stdout, err = _teleop(capsys, "run", str(SHORT), "--participant", "dry-run", "--out", str(tmp_path), "--quiet")
     assert rc == 3, err
     path = Path(stdout.strip().splitlines()[-1])
     info = read_session(path)

@@ -37,7 +37,7 @@ def add_rig_parser(sub: argparse._SubParsersAction) -> None:
 
     z = rs.add_parser("zero", help="tare the gauges and record the digit encoder offsets at the zero pose, from "
                                    "the live target, into a dated zero file beside the rig file")
-    z.add_argument("rig", metavar="RIG.yaml")
+    z.add_argument("rig", metavar="RIG.yaml", help="the rig file of the live target (its address, calibration)")
     z.add_argument("--height-m", type=float, default=None, help="the fit's height (zero pose: ankle 0°; default 0.08)")
     z.add_argument("--toe-offset-deg", type=float, default=None, help="the fit's toe offset (default 0)")
     z.add_argument("--ticks", type=int, default=500, help="samples averaged (default 500: 0.5 s)")

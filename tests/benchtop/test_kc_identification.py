@@ -29,6 +29,14 @@ from app.devices.sim.params import SimParams
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = (1, 2, 3)
 
+def _column(g: h5py.Group, name: str) -> np.ndarray:
+    """A sensor column in SI units: format 3 stores it as the rig's int32 counts with `scale_factor`
+    (docs/recording_format.md), so a plain `[:]` would give counts."""
+    from app.recording.reader import read_column
+
+    return read_column(g, name, 0, g[name].shape[0])
+
+
 
 def test_the_estimator_recovers_a_slope_known_by_construction() -> None:
     rng = np.random.default_rng(7)
@@ -66,7 +74,7 @@ def _steady(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         (g,) = f["trials"].values()
         test = json.loads(g.attrs["benchtop_json"])
         t, known = g["time_s"][:], g["benchtop_measured"][:]
-        cmd, psi = g["motor_angle_cmd_deg"][:], g["digit_angle_deg"][:]
+        cmd, psi = g["motor_angle_cmd_deg"][:], _column(g, "digit_angle_deg")
     rows = [(t >= s["end_s"] - 1.5) & (t < s["end_s"]) for s in test["segments"]]
     return (np.array([known[r].mean() for r in rows]), np.array([cmd[r].mean(axis=0) for r in rows]),
             np.array([psi[r].mean(axis=0) for r in rows]))

@@ -26,6 +26,14 @@ DIGITS = ("heel", "toe_lateral", "toe_medial")
 PROTOCOLS = ("benchtop_ankle_torque", "benchtop_ankle_position", "benchtop_wrist_torque", "benchtop_wrist_static",
              "benchtop_ankle_torque_accuracy")
 
+def _column(g: h5py.Group, name: str) -> np.ndarray:
+    """A sensor column in SI units: format 3 stores it as the rig's int32 counts with `scale_factor`
+    (docs/recording_format.md), so a plain `[:]` would give counts."""
+    from app.recording.reader import read_column
+
+    return read_column(g, name, 0, g[name].shape[0])
+
+
 
 @pytest.fixture(scope="module")
 def sessions(tmp_path_factory):
@@ -105,7 +113,7 @@ def test_ankle_torque_measurement_error_is_the_papers_1_7_nm_within_its_band(ses
     with h5py.File(path, "r") as f:
         (g,) = f["trials"].values()
         test = json.loads(g.attrs["benchtop_json"])
-        t, known, gauges = g["time_s"][:], g["benchtop_measured"][:], g["digit_torque_nm"][:]
+        t, known, gauges = g["time_s"][:], g["benchtop_measured"][:], _column(g, "digit_torque_nm")
     rows = np.zeros(t.shape, dtype=bool)
     for seg in test["segments"]:
         rows |= (t >= seg["end_s"] - test["average_last_s"]) & (t < seg["end_s"])

@@ -1,6 +1,6 @@
 """The README's recording figures, as two-sided bands on the dry run of day 2 (seed 3): the session
-file's size and each 5-minute trial's stored size (README, "Recordings": 224 MB; walking 21.7–23.9 MB,
-seated or standing 12.7–18.7 MB). A format change that makes the file much bigger fails, and so does
+file's size and each 5-minute trial's stored size (README, "Recordings", format 3: 178 MB; walking
+16.4–18.5 MB, seated or standing 10.2–15.3 MB). A format change that makes the file much bigger fails, and so does
 one that makes it suspiciously smaller (a column no longer stored, rows lost)."""
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import h5py
 MB = 1e6
 MARGIN = 0.10
 """±10 % around the README's range: the spread seen between seeds is inside it."""
-FILE_MB = 224.0
-TRIAL_MB = {"walking": (21.7, 23.9), "seated": (12.7, 18.7), "standing": (12.7, 18.7)}
+FILE_MB = 178.0
+TRIAL_MB = {"walking": (16.4, 18.5), "seated": (10.2, 15.3), "standing": (10.2, 15.3)}
 
 
 def _stored_bytes(g: h5py.Group) -> int:

@@ -199,7 +199,7 @@ def test_a_bad_row_encoded_ahead_is_reported_at_the_block_write(tmp_path: Path) 
     for r in good[:3999]:
         tw.append(r if r is not good[1500] else r[:-1])  # encoded ahead by the pool at row 2000
     assert tw.rows_committed == 0
-    with pytest.raises(RecorderError, match="rows must hold 37 values .*got rows of length .36"):
+    with pytest.raises(RecorderError, match=f"rows must hold {ROW_LEN} values .*got rows of length .{ROW_LEN - 1}"):
         tw.append(good[3999])  # the block write
     assert tw.rows_committed == 0  # nothing of the block was written
     tw._rows.clear()  # as test_recorder's misuse test: drop the bad rows, then close

@@ -91,7 +91,7 @@ def test_teleop_run_records_the_drawn_participant(tmp_path, capsys) -> None:  # 
 
     proto = tmp_path / "p.yaml"
     proto.write_text(SEATED_PROTOCOL)
-    assert main(["run", str(proto), "--seed", "17", "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["run", str(proto), "--participant", "P17", "--seed", "17", "--out", str(tmp_path), "--quiet"]) == 0
     path = capsys.readouterr().out.strip().splitlines()[-1]
     model = json.loads(read_session(path).attrs["participant_model_json"])
     assert model["seed"] == 17
@@ -118,10 +118,13 @@ blocks:
 def test_the_gui_control_process_runs_the_participant_its_seed_draws() -> None:
     from app.core.params import DeviceParams
     from app.runtime.control.api import ControlConfig
-    from app.runtime.control.process import make_backend as control_backend
+    from app.runtime.control.rig_link import build_backend  # what the control process calls at start
 
-    backend = control_backend(ControlConfig(backend="sim", seed=23), DeviceParams())
-    assert backend.params == draw_participant(23)[0]
+    backend = build_backend(ControlConfig(backend="sim", seed=23), DeviceParams())[0]
+    try:
+        assert backend.params == draw_participant(23)[0]
+    finally:
+        backend.close()
 
 
 def test_the_gui_session_file_records_the_drawn_participant() -> None:

@@ -33,7 +33,7 @@ blocks:
 def _run(tmp_path, capsys, name: str, seed: int, state, duration: float = 4.0) -> tuple[int, str, str]:  # noqa: ANN001
     proto = tmp_path / f"{name}.yaml"
     proto.write_text(WALKING_PROTOCOL.format(name=name, duration=duration))
-    rc = main(["run", str(proto), "--seed", str(seed), "--out", str(tmp_path / "out"), "--quiet",
+    rc = main(["run", str(proto), "--participant", f"P{seed}", "--seed", str(seed), "--out", str(tmp_path / "out"), "--quiet",
                "--participant-state", str(state)])
     out, err = capsys.readouterr()
     return rc, out.strip().splitlines()[-1] if out.strip() else "", err
@@ -133,7 +133,7 @@ def test_an_aborted_session_still_writes_what_was_learned(tmp_path) -> None:  # 
     proto.write_text(WALKING_PROTOCOL.format(name="long", duration=60.0))
     state = tmp_path / "p3.json"
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "app", "run", str(proto), "--seed", "3", "--out", str(out),
+    proc = subprocess.Popen([sys.executable, "-m", "app", "run", str(proto), "--participant", "P3", "--seed", "3", "--out", str(out),
                              "--speed", "realtime", "--quiet", "--participant-state", str(state)],
                             cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env={**os.environ, "PYTHONPATH": str(root)})

@@ -34,6 +34,10 @@ R1, R2, R4 FAILED — the rig's remaining error repeats every stride and the ILC
   R1 last-30-s ankle error 0.15-0.18 deg (predicted 0.4-1.6); R2 per-cycle SD 0.013-0.024 deg
   (predicted >= 0.1); R4 a 30 % low k_c raised the pre-learning error by 0.022 and 0.045 deg
   (predicted > 0.05); R6 seed 32: +26.5 % (predicted 10-25 %).
+Run again on the merged simulator (this rig with the learning participant of docs/simulation.md,
+"The participant", whose wrist drives the torque-control law): R1 0.163-0.187 deg, R2 0.015-0.017 deg,
+R4 +0.006 and +0.042 deg — still failed; R3 2.10-2.44x, R5 5.6-7.0 % — held; R6 +19.2 % (seed 31) and
++20.2 % (seed 32) — now held for both, so seed 32's mark was removed (the prediction itself unchanged).
 """
 
 from __future__ import annotations
@@ -158,8 +162,7 @@ def test_R5_day1_torque_error_is_4_to_17_pct_of_peak(seed: int) -> None:
         assert 4.0 <= pct <= 17.0
 
 
-@pytest.mark.parametrize("seed", [31, pytest.param(32, marks=pytest.mark.xfail(
-    strict=True, reason="prediction failed when run: +26.5 % (predicted 10-25 %)"))])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_R6_peak_torque_rises_10_to_25_pct_from_less_to_more_plantarflexion(seed: int) -> None:
     peaks = {traj: peak for _, peak, traj in (torque_errors(seed, 0), torque_errors(seed, 1))}
     assert set(peaks) == {"less_plantarflexion", "more_plantarflexion"}

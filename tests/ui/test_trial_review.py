@@ -46,7 +46,10 @@ def test_after_a_walking_trial_the_tree_shows_the_numbers_teleop_analyze_compute
         grp = f["trials"][sorted(f["trials"])[0]]
         n = int(grp.attrs["n_rows"])
         t = grp["time_s"][:n]
-        err = grp["wrist_desired_deg"][:n] - grp["wrist_angle_deg"][:n]
+        # format 3 stores the wrist encoder as counts × scale_factor (docs/recording_format.md)
+        wrist = grp["wrist_angle_deg"]
+        wrist_deg = wrist[:n] * wrist.attrs.get("scale_factor", 1.0) + wrist.attrs.get("add_offset", 0.0)
+        err = grp["wrist_desired_deg"][:n] - wrist_deg
     strikes = g["kinds"].count("heel_strike")
     safety = sum(k.startswith("safety:") for k in g["kinds"])
     assert f"{strikes} cycles" in text and f"{int(g['attrs']['late_ticks'])} late" in text
