@@ -3,6 +3,11 @@
 Each trial is simulated once per module (about 5-10 s of wall time each) and checked for what the lab
 relies on: ankle position error below human ankle proprioception, the learning removing the cyclic
 error, torque error below the 12 % stiffness-perception threshold, and exact heel-strike detection.
+
+Besides the thresholds, each figure the README states ("Measured on the simulated rig", seeds 11-15:
+ankle 0.139-0.154 deg, cyclic 0.328-0.369 -> 0.089-0.093 deg, torque 5.69-6.00 % of peak) is held in a
+two-sided band about 30 % wider than that seed-to-seed spread, so a change that makes a result
+suspiciously better fails as surely as one that makes it worse.
 """
 
 import numpy as np
@@ -31,6 +36,7 @@ def test_position_control_ankle_error_below_proprioception(position_trial):
     rms = per_cycle_rms(cols, "ankle_desired_deg", "ankle_angle_deg", 270.0, 300.0)
     assert len(rms) >= 20  # ~24 strides in 30 s at 1.2 s
     assert rms.mean() < 2.3  # human ankle proprioception (paper: 0.8° measured)
+    assert 0.10 <= rms.mean() <= 0.20  # README: 0.139-0.154 deg over seeds 11-15
 
 
 def test_learning_halves_the_cyclic_error(position_trial):
@@ -41,6 +47,7 @@ def test_learning_halves_the_cyclic_error(position_trial):
     before = cyclic_error_deg(cols, 180.0, 210.0)
     after = cyclic_error_deg(cols, 270.0, 300.0)
     assert after <= 0.5 * before
+    assert 0.25 <= before <= 0.45 and 0.065 <= after <= 0.12  # README: 0.328-0.369 -> 0.089-0.093 deg
     # and the per-cycle RMS drops too, though it also holds the participant's non-repeating motion
     assert per_cycle_rms(cols, "ankle_desired_deg", "ankle_angle_deg", 270, 300).mean() < \
         per_cycle_rms(cols, "ankle_desired_deg", "ankle_angle_deg", 180, 210).mean()
@@ -66,6 +73,7 @@ def test_torque_control_error_below_stiffness_perception(torque_trial):
     assert 60.0 < peak < 140.0
     rms = per_cycle_rms(cols, "ankle_torque_desired_nm", "ankle_torque_nm", 270.0, 300.0, stance_only=True)
     assert 100.0 * rms.mean() / peak < 12.0  # paper: 8.4 %
+    assert 4.5 <= 100.0 * rms.mean() / peak <= 7.5  # README: 5.69-6.00 % over seeds 11-15
 
 
 def test_every_heel_strike_detected_within_20_ms_none_false(position_trial, torque_trial):
