@@ -27,17 +27,14 @@ from app.devices.backend import POSTURES, Backend
 from app.devices.errors import AmplifierFault, HandshakeError, HardwareEstop, LinkLost, TargetWatchdog
 from app.devices.rig_file import Rig
 from app.devices.udp import wire
-
-_RTT_BIN_US = 10
-_RTT_BINS = 10_000
-"""RTT histogram: 10 µs bins up to 100 ms (the last bin holds everything above)."""
-
+from app.devices.udp.hot_calibration import command_raw_function, sensor_si_function
+from app.devices.udp.link_figures import RTT_BIN_US, RTT_BINS, LinkFigures
 
 LOCKSTEP_LINK_TIMEOUT_S = 0.25
 """The link timeout against a lockstep emulator (not real time: a loaded machine may pause either side)."""
 
 
-class UdpBackend(Backend):
+class UdpBackend(LinkFigures, Backend):
     def __init__(self, rig: Rig, device: DeviceParams | None = None) -> None:
         self.rig = rig
         self.device = device or rig.device
@@ -50,6 +47,9 @@ class UdpBackend(Backend):
         """How long the session's first sensor packet may take (nothing moves before it: the drives are
         off); after it, `link_timeout_ms` without a packet is a lost link."""
         self._cal = rig.calibration
+        self._sensor_si = sensor_si_function(rig.calibration)
+        self._command_raw = command_raw_function(rig.calibration)
+        self._poll = _no_poll
         self._sock: socket.socket | None = None
         self._buf = bytearray(2048)
         self._enc = wire.CommandEncoder()
@@ -156,6 +156,9 @@ class UdpBackend(Backend):
             # answering it anyway makes the emulator skip a tick; wait longer before reusing the last
             self._deadline_s = min(10 * self._deadline_s, self._timeout_s / 2)
         self._sock = sock
+        poller = select.poll()
+        poller.register(sock, select.POLLIN)
+        self._poll = poller.poll
         self._rx_seq = 0
         now = time.perf_counter()
         self._last_rx = now
@@ -215,27 +218,34 @@ class UdpBackend(Backend):
         assert prev is not None
         if self._lost_at is not None:
             raise LinkLost(self._lost_reason, prev)
-        buf = self._buf
+        buf, recv_into, poll = self._buf, sock.recv_into, self._poll
         best, self._pending = self._pending, None
-        recv_into = sock.recv_into
+        # poll(0) before each recv instead of a recv that fails: no exception raised per tick
+        ready = poll(0)
         while True:
-            try:
-                n = recv_into(buf)
-            except BlockingIOError:
-                if best is not None:
-                    break
-                now = time.perf_counter()
-                if now >= self._next_deadline:
-                    break
-                select.select((sock,), (), (), self._next_deadline - now)
+            if ready:
+                try:
+                    n = recv_into(buf)
+                except (BlockingIOError, ConnectionRefusedError):  # refused: ICMP port unreachable (target down)
+                    ready = poll(0)
+                    continue
+                f = _unpack_sensor(buf, 0) if n == _SENSOR_SIZE else None
+                if f is not None and _is_valid(buf, n, f, _SENSOR) and f[3] == self._rx_seq + 1:
+                    self._rx_seq = f[3]  # the common case, checked as `_datagram` would
+                else:
+                    f = self._datagram(n)
+                if f is not None:
+                    if best is not None:
+                        self.superseded += 1
+                    best = f
+                ready = poll(0)
                 continue
-            except ConnectionRefusedError:  # ICMP port unreachable: the target's port is closed
-                continue
-            f = self._datagram(n)
-            if f is not None:
-                if best is not None:
-                    self.superseded += 1
-                best = f
+            if best is not None:
+                break
+            now = time.perf_counter()
+            if now >= self._next_deadline:
+                break
+            ready = bool(select.select((sock,), (), (), self._next_deadline - now)[0])  # µs, unlike poll's ms
         now = time.perf_counter()
         if best is None:
             self._next_deadline = now + self._deadline_s
@@ -260,7 +270,7 @@ class UdpBackend(Backend):
         self._next_deadline = now + self._deadline_s
         (_, _, _, _, ack, tick, status, time_s, wc, d0, d1, d2, m0, m1, m2, rtt, g0, g1, g2, aux, missed, late,
          rxc) = best
-        wrist, digits, torques, drums = self._cal.sensor_si(wc, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2))
+        wrist, digits, torques, drums = self._sensor_si(wc, d0, d1, d2, m0, m1, m2, g0, g1, g2)
         s = SensorSample(time_s, tick, wrist, digits, torques, drums)
         self._sample = s
         self._aux_v = aux
@@ -268,7 +278,7 @@ class UdpBackend(Backend):
         self._target_counters = (missed, late, rxc)
         if rtt != wire.RTT_NONE:
             self.last_rtt_us = rtt
-            self.rtt_hist[min(rtt // _RTT_BIN_US, _RTT_BINS - 1)] += 1
+            self.rtt_hist[min(rtt // RTT_BIN_US, RTT_BINS - 1)] += 1
             self.rtt_n += 1
             if rtt > self.rtt_max_us:
                 self.rtt_max_us = rtt
@@ -309,7 +319,9 @@ class UdpBackend(Backend):
             return None
         if kind != wire.SENSOR:
             return None  # a late HELLO_ACK
-        f = wire.SENSOR_FIELDS.unpack_from(data, 0)
+        return self._sequenced(wire.SENSOR_FIELDS.unpack_from(data, 0))
+
+    def _sequenced(self, f: tuple):  # noqa: ANN202 - f, or None when it is a duplicate or out of order
         seq = f[3]
         last = self._rx_seq
         if seq <= last:
@@ -333,7 +345,7 @@ class UdpBackend(Backend):
         flags = wire.CMD_ENABLE if command.drives_enabled and self._lost_at is None else 0
         if self._clearing:
             flags |= wire.CMD_CLEAR_FAULTS
-        wv, dv = self._cal.command_raw(command.wrist_torque_cmd_nm, command.motor_angle_cmd_deg)
+        wv, dv = self._command_raw(command.wrist_torque_cmd_nm, command.motor_angle_cmd_deg)
         pkt = self._enc.encode(seq, self._rx_seq, flags, wv, dv, self._target_deg, self._bench_ref,
                                self._posture, self._mode)
         with contextlib.suppress(BlockingIOError, ConnectionRefusedError):  # the target is down: read() notices
@@ -358,41 +370,15 @@ class UdpBackend(Backend):
         self._arm_seq = self._tx_seq + 1
         self._clearing = True
 
-    def _reset_stats(self, target_counters: tuple[int, int, int]) -> None:
-        self.lost = self.superseded = self.out_of_order = self.duplicate = self.corrupt = self.stale = 0
-        self.rtt_hist = [0] * _RTT_BINS
-        self.rtt_n = 0
-        self.rtt_max_us = 0
-        self._target_counters = target_counters
-        self._target_base = target_counters
 
-    def rtt_percentile_ms(self, q: float) -> float:
-        """The q-quantile (0–1) of the target-measured round trip this trial (bin upper edge), NaN if none."""
-        if not self.rtt_n:
-            return math.nan
-        want = q * self.rtt_n
-        acc = 0
-        for i, c in enumerate(self.rtt_hist):
-            acc += c
-            if acc >= want and c:
-                return (i + 1) * _RTT_BIN_US / 1000.0
-        return self.rtt_max_us / 1000.0
+_unpack_sensor = wire.SENSOR_FIELDS.unpack_from
+_is_valid = wire.is_valid
+_SENSOR_SIZE = wire.SENSOR_SIZE
+_SENSOR = wire.SENSOR
 
-    def link_stats(self) -> dict[str, float]:
-        """This trial's link figures (docs/hardware.md §4): the four recorded as trial attributes first."""
-        missed, late, rxc = (a - b for a, b in zip(self._target_counters, self._target_base, strict=True))
-        return {
-            "link_packets_lost": float(self.lost),
-            "link_packets_late": float(self.superseded + self.out_of_order + late),
-            "link_packets_corrupt": float(self.corrupt + rxc),
-            "link_rtt_p99_ms": self.rtt_percentile_ms(0.99),
-            "link_packets_duplicate": float(self.duplicate),
-            "link_stale_ticks": float(self.stale),
-            "link_commands_missed": float(missed),
-            "link_rtt_p50_ms": self.rtt_percentile_ms(0.5),
-            "link_rtt_p999_ms": self.rtt_percentile_ms(0.999),
-            "link_rtt_max_ms": self.rtt_max_us / 1000.0,
-        }
+
+def _no_poll(timeout_ms: int = 0) -> list:  # noqa: ARG001 - before connect(): nothing to read
+    return []
 
 
 def _suppress_os() -> contextlib.suppress:

@@ -28,13 +28,15 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from app.core.params import Fit
 from app.core.samples import RigCommand
 from app.devices.rig_file import Rig
 from app.devices.udp import wire
+from app.devices.udp.hot_calibration import command_si_function, sensor_raw_function
+
+__all__ = ["Faults", "TargetEmulator", "sensor_raw_function", "serve_main"]
 
 LOCKSTEP_WATCHDOG_S = 1.0
 """The watchdog in lockstep (wall time): the rig file's period, but at least this."""
@@ -85,12 +87,16 @@ class TargetEmulator:
         self.cal = cal
         """The emulated hardware's true calibration (what the rig file's describes, plus drift)."""
         self._sensor_raw = sensor_raw_function(cal)
+        self._command_si = command_si_function(cal)
         self.sim = make_backend("sim", seed=seed, device=rig.device, fit=fit or Fit())
         self.sim.open()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self.sock.bind((rig.link.target_address, rig.link.target_port if port is None else port))
         self.sock.setblocking(False)
+        poller = select.poll()
+        poller.register(self.sock, select.POLLIN)
+        self._poll = poller.poll
         self.address = self.sock.getsockname()
         self._buf = bytearray(2048)
         self._encoder = wire.SensorEncoder()
@@ -166,21 +172,21 @@ class TargetEmulator:
             self._receive_until(min(due, now + 0.05) if not self.tripped else now + 0.05, stop_on_command=True)
 
     def _receive_until(self, t_end: float, stop_on_command: bool = False) -> None:
-        sock, buf = self.sock, self._buf
+        sock, buf, poll = self.sock, self._buf, self._poll
         seq0 = self.cmd_seq
         while True:
             now = time.perf_counter()
             while self._outbox and self._outbox[0][0] <= now:
                 _, _, data = heapq.heappop(self._outbox)
                 self._sendto(data)
-            while True:
+            while poll(0):  # what is queued (no failing recv, no exception per tick)
                 try:
                     n, addr = sock.recvfrom_into(buf)
                 except (BlockingIOError, ConnectionRefusedError):
-                    break
+                    continue
                 except OSError:
                     return
-                self._datagram(memoryview(buf)[:n], addr, time.perf_counter())
+                self._datagram(buf, n, addr, time.perf_counter())
                 if stop_on_command and self.cmd_seq != seq0:
                     return  # lockstep: the tick's command is in; what else queued waits (one syscall less)
             if stop_on_command and self.cmd_seq != seq0:
@@ -191,7 +197,13 @@ class TargetEmulator:
                 return
             select.select((sock,), (), (), max(0.0, wake - now))
 
-    def _datagram(self, data: memoryview, addr, now: float) -> None:  # noqa: ANN001
+    def _datagram(self, buf: bytearray, n: int, addr, now: float) -> None:  # noqa: ANN001
+        f = _unpack_command(buf, 0) if n == _COMMAND_SIZE else None
+        if f is not None and _is_valid(buf, n, f, _COMMAND):  # the common case: no second check, no isinstance
+            if addr == self.peer and f[3] > self.cmd_seq:
+                self._command(self._decoder.from_fields(f), now)
+            return
+        data = memoryview(buf)[:n]
         try:
             pkt = self._decoder.decode(data) if wire.peek_type(data) == wire.COMMAND else wire.decode(data)
         except wire.PeerVersion as exc:
@@ -205,16 +217,8 @@ class TargetEmulator:
             self.rx_corrupt += 1
             return
         if isinstance(pkt, wire.Command):
-            if addr != self.peer or pkt.seq <= self.cmd_seq:
-                return
-            if self.faults.drop and self._rng.random() < self.faults.drop:
-                return
-            self.cmd, self.cmd_seq, self.cmd_tick, self.cmd_wall = pkt, pkt.seq, self.tick, now
-            if pkt.ack == self.seq and not self._answered:
-                self._answered = True
-                self.last_rtt_us = min(int((now - self._t_sent) * 1e6), wire.RTT_NONE - 1)
-            elif pkt.ack != self.seq:
-                self.cmd_late += 1
+            if addr == self.peer and pkt.seq > self.cmd_seq:
+                self._command(pkt, now)
         elif isinstance(pkt, wire.Hello):
             refused = pkt.rig_id != self.rig.name
             self._sendto(wire.encode_hello_ack(self._hello_ack(pkt.seq, wire.ST_REFUSED if refused else 0)), addr)
@@ -232,6 +236,17 @@ class TargetEmulator:
             self._event(f"session {self.sessions}: host said BYE; drives disabled")
             if self.max_sessions and self.sessions >= self.max_sessions:
                 self._stop.set()
+
+    def _command(self, pkt: wire.Command, now: float) -> None:
+        """A valid COMMAND from the peer, newer than the last: applied at the end of the tick (unless dropped)."""
+        if self.faults.drop and self._rng.random() < self.faults.drop:
+            return
+        self.cmd, self.cmd_seq, self.cmd_tick, self.cmd_wall = pkt, pkt.seq, self.tick, now
+        if pkt.ack == self.seq and not self._answered:
+            self._answered = True
+            self.last_rtt_us = min(int((now - self._t_sent) * 1e6), wire.RTT_NONE - 1)
+        elif pkt.ack != self.seq:
+            self.cmd_late += 1
 
     def _hello_ack(self, ack: int, status: int) -> wire.HelloAck:
         self.seq += 1
@@ -305,15 +320,16 @@ class TargetEmulator:
                 self.tripped = False
                 self.amp_fault = self.amp_fault and self.faults.amp_fault_at_s is not None
             enable = bool(c.flags & wire.CMD_ENABLE) and not (self.tripped or self.estop_pressed or self.amp_fault)
-            self._set_drives(enable, "armed by the host" if enable else "the host's command")
-            if c.posture and (c.posture, c.mode) != (self.posture, self.mode):
+            if enable != self.drives_enabled:
+                self._set_drives(enable, "armed by the host" if enable else "the host's command")
+            if c.posture and (c.posture != self.posture or c.mode != self.mode):
                 self.posture, self.mode = c.posture, c.mode
                 sim.set_condition(c.posture, c.mode)
             sim.show_target(c.display_target_deg)
             if c.benchtop_reference == c.benchtop_reference:
                 sim.set_benchtop_reference(c.benchtop_reference)
         if self.drives_enabled and c is not None:
-            wrist_nm, drums = self.cal.command_si(c.wrist_v, c.drum_v)
+            wrist_nm, drums = self._command_si(c.wrist_v, c.drum_v)
             self._drum_hold = drums
         else:
             wrist_nm, drums = 0.0, self._drum_hold
@@ -321,28 +337,10 @@ class TargetEmulator:
         self.tick += 1
 
 
-def sensor_raw_function(cal) -> Callable:  # noqa: ANN001 - a Calibration
-    """`cal.sensor_raw` with every channel's constants bound once (the emulator's hot path; the same
-    arithmetic as `Encoder.raw` and `Gauge.raw`, so the same counts and volts to the bit)."""
-    w, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2) = (cal.wrist_encoder, cal.digit_encoders, cal.drum_encoders,
-                                                   cal.strain_gauges)
-    ws, wo = w.sign * w.deg_per_count, w.offset_deg
-    ds0, ds1, ds2 = (e.sign * e.deg_per_count for e in (d0, d1, d2))
-    do0, do1, do2 = d0.offset_deg, d1.offset_deg, d2.offset_deg
-    ms0, ms1, ms2 = (e.sign * e.deg_per_count for e in (m0, m1, m2))
-    mo0, mo1, mo2 = m0.offset_deg, m1.offset_deg, m2.offset_deg
-    gk0, gk1, gk2, go0, go1, go2 = g0.nm_per_v, g1.nm_per_v, g2.nm_per_v, g0.offset_v, g1.offset_v, g2.offset_v
-    floor = math.floor
-
-    def raw(wrist_deg: float, digit_deg: tuple, torque_nm: tuple, drum_deg: tuple):  # noqa: ANN202
-        return (floor((wrist_deg - wo) / ws + 0.5),
-                (floor((digit_deg[0] - do0) / ds0 + 0.5), floor((digit_deg[1] - do1) / ds1 + 0.5),
-                 floor((digit_deg[2] - do2) / ds2 + 0.5)),
-                (floor((drum_deg[0] - mo0) / ms0 + 0.5), floor((drum_deg[1] - mo1) / ms1 + 0.5),
-                 floor((drum_deg[2] - mo2) / ms2 + 0.5)),
-                (torque_nm[0] / gk0 + go0, torque_nm[1] / gk1 + go1, torque_nm[2] / gk2 + go2))
-
-    return raw
+_unpack_command = wire.COMMAND_FIELDS.unpack_from
+_is_valid = wire.is_valid
+_COMMAND_SIZE = wire.COMMAND_SIZE
+_COMMAND = wire.COMMAND
 
 
 def _print(line: str) -> None:

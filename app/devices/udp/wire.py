@@ -227,7 +227,10 @@ class CommandDecoder:
 
     def decode(self, data: bytes | bytearray | memoryview) -> Command:
         """The COMMAND in `data` (call `peek_type` first: it checks length, magic, version and CRC)."""
-        f = _COMMAND.unpack_from(data, 0)
+        return self.from_fields(_COMMAND.unpack_from(data, 0))
+
+    def from_fields(self, f: tuple) -> Command:
+        """The COMMAND of checked fields `COMMAND_FIELDS.unpack_from` gave (`is_valid` or `peek_type`)."""
         raw = (f[13], f[14])
         if raw != self._raw:
             self._raw, self._texts = raw, (_text(f[13]), _text(f[14]))
@@ -297,3 +300,15 @@ def decode_sensor_unchecked(data: bytes | bytearray | memoryview) -> Sensor:
 
 SENSOR_FIELDS = _SENSOR
 """The SENSOR layout without its CRC (for the host's hot path: `unpack_from` into a tuple)."""
+COMMAND_FIELDS = _COMMAND
+"""The COMMAND layout without its CRC (the emulator's hot path)."""
+SENSOR_SIZE = SIZES[SENSOR]
+COMMAND_SIZE = SIZES[COMMAND]
+
+
+def is_valid(data: bytes | bytearray | memoryview, n: int, fields: tuple, kind: int) -> bool:
+    """The hot paths' check of one expected packet type: `fields` (its layout's `unpack_from` of the first
+    `n` bytes of `data`, n being that type's size) are a v1 header of `kind` and the CRC-32 matches.
+    True exactly when `peek_type(data[:n]) == kind`; on False, `peek_type` says what is wrong."""
+    return (fields[0] == MAGIC and fields[1] == VERSION and fields[2] == kind
+            and _CRC.unpack_from(data, n - 4)[0] == zlib.crc32(memoryview(data)[:n - 4]))
