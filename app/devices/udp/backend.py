@@ -220,32 +220,30 @@ class UdpBackend(LinkFigures, Backend):
             raise LinkLost(self._lost_reason, prev)
         buf, recv_into, poll = self._buf, sock.recv_into, self._poll
         best, self._pending = self._pending, None
-        # poll(0) before each recv instead of a recv that fails: no exception raised per tick
-        ready = poll(0)
+        # wait with select (µs timeout, unlike poll's ms) only while there is no sample; after one, poll(0)
+        # says whether more are queued: no recv that fails, no exception raised per tick
         while True:
-            if ready:
-                try:
-                    n = recv_into(buf)
-                except (BlockingIOError, ConnectionRefusedError):  # refused: ICMP port unreachable (target down)
-                    ready = poll(0)
-                    continue
-                f = _unpack_sensor(buf, 0) if n == _SENSOR_SIZE else None
-                if f is not None and _is_valid(buf, n, f, _SENSOR) and f[3] == self._rx_seq + 1:
-                    self._rx_seq = f[3]  # the common case, checked as `_datagram` would
-                else:
-                    f = self._datagram(n)
-                if f is not None:
-                    if best is not None:
-                        self.superseded += 1
-                    best = f
-                ready = poll(0)
+            if best is None:
+                wait_s = self._next_deadline - time.perf_counter()
+                if not select.select((sock,), (), (), wait_s if wait_s > 0.0 else 0.0)[0]:
+                    if wait_s > 0.0:
+                        continue  # woken early (a signal): wait out the rest
+                    break  # the deadline passed with nothing queued: stale
+            elif not poll(0):
+                break
+            try:
+                n = recv_into(buf)
+            except (BlockingIOError, ConnectionRefusedError):  # refused: ICMP port unreachable (target down)
                 continue
-            if best is not None:
-                break
-            now = time.perf_counter()
-            if now >= self._next_deadline:
-                break
-            ready = bool(select.select((sock,), (), (), self._next_deadline - now)[0])  # µs, unlike poll's ms
+            f = _unpack_sensor(buf, 0) if n == _SENSOR_SIZE else None
+            if f is not None and _is_valid(buf, n, f, _SENSOR) and f[3] == self._rx_seq + 1:
+                self._rx_seq = f[3]  # the common case, checked as `_datagram` would
+            else:
+                f = self._datagram(n)
+            if f is not None:
+                if best is not None:
+                    self.superseded += 1
+                best = f
         now = time.perf_counter()
         if best is None:
             self._next_deadline = now + self._deadline_s
@@ -348,8 +346,10 @@ class UdpBackend(LinkFigures, Backend):
         wv, dv = self._command_raw(command.wrist_torque_cmd_nm, command.motor_angle_cmd_deg)
         pkt = self._enc.encode(seq, self._rx_seq, flags, wv, dv, self._target_deg, self._bench_ref,
                                self._posture, self._mode)
-        with contextlib.suppress(BlockingIOError, ConnectionRefusedError):  # the target is down: read() notices
+        try:  # noqa: SIM105 - a context manager a tick costs more than try
             sock.send(pkt)
+        except (BlockingIOError, ConnectionRefusedError):  # the target is down: read() notices
+            pass
 
     # --- figures ----------------------------------------------------------------------------
     def link_state(self) -> tuple[bool, float, int, bool, bool, str]:

@@ -18,7 +18,6 @@ Each event is one line on stdout (`tick N (t s): ...`), flushed, for the tests a
 from __future__ import annotations
 
 import argparse
-import contextlib
 import heapq
 import math
 import random
@@ -293,8 +292,10 @@ class TargetEmulator:
                 self._sendto(data)
 
     def _sendto(self, data: bytes, addr=None) -> None:  # noqa: ANN001
-        with contextlib.suppress(OSError, TypeError):  # nobody listening: the host's side notices
+        try:  # noqa: SIM105 - a context manager a tick costs more than try
             self.sock.sendto(data, addr or self.peer)
+        except (OSError, TypeError):  # nobody listening (or no peer any more): the host's side notices
+            pass
 
     def _trip(self, why: str) -> None:
         self.tripped = True
