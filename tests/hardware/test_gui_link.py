@@ -152,7 +152,8 @@ def test_gui_autostart_on_the_loopback_rig_keeps_the_recording_contract(tmp_path
         err = walk["ankle_angle_deg"][:] - walk["ankle_desired_deg"][:]
         rms_udp = float(np.sqrt(np.nanmean(err ** 2)))
     # the same protocol headless on the sim rig, same seed: the reference the tracking must match
-    assert main(["run", str(proto), "--backend", "sim", "--seed", "3", "--out", str(tmp_path / "sim"), "--quiet"]) == 0
+    assert main(["run", str(proto), "--backend", "sim", "--seed", "3", "--out", str(tmp_path / "sim"), "--quiet",
+                 "--participant", "HW"]) == 0
     with h5py.File(capsys.readouterr().out.strip().splitlines()[-1], "r") as f:
         walk = f["trials"][sorted(f["trials"])[1]]
         err = walk["ankle_angle_deg"][:] - walk["ankle_desired_deg"][:]
