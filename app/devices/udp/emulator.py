@@ -70,6 +70,9 @@ class TargetEmulator:
         self.rig = rig
         self.lockstep = lockstep
         self.faults = faults
+        self._injects_link_faults = bool(faults.drop or faults.corrupt or faults.duplicate or faults.delay_ms
+                                         or faults.jitter_ms)
+        """Sensor packets may be dropped, corrupted, duplicated or delayed (each draws from the seeded RNG)."""
         self.max_sessions = max_sessions
         self._log = log or _print
         self.dt_s = rig.device.dt_s
@@ -276,6 +279,9 @@ class TargetEmulator:
         self._answered = False
         self.last_rtt_us = wire.RTT_NONE
         self._t_sent = time.perf_counter()
+        if not self._injects_link_faults:  # the common case: one packet, now
+            self._sendto(data)
+            return
         rng = self._rng
         if f.drop and rng.random() < f.drop:
             return
