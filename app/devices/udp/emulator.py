@@ -176,28 +176,29 @@ class TargetEmulator:
     def _receive_until(self, t_end: float, stop_on_command: bool = False) -> None:
         sock, buf, poll = self.sock, self._buf, self._poll
         seq0 = self.cmd_seq
+        ready = bool(poll(0))  # poll, then recv only what is queued: no failing recv, no exception per tick
         while True:
             now = time.perf_counter()
             while self._outbox and self._outbox[0][0] <= now:
                 _, _, data = heapq.heappop(self._outbox)
                 self._sendto(data)
-            while poll(0):  # what is queued (no failing recv, no exception per tick)
+            while ready:
                 try:
                     n, addr = sock.recvfrom_into(buf)
                 except (BlockingIOError, ConnectionRefusedError):
+                    ready = bool(poll(0))
                     continue
                 except OSError:
                     return
                 self._datagram(buf, n, addr, time.perf_counter())
                 if stop_on_command and self.cmd_seq != seq0:
                     return  # lockstep: the tick's command is in; what else queued waits (one syscall less)
-            if stop_on_command and self.cmd_seq != seq0:
-                return
+                ready = bool(poll(0))
             now = time.perf_counter()
             wake = min(t_end, self._outbox[0][0]) if self._outbox else t_end
             if now >= t_end:
                 return
-            select.select((sock,), (), (), max(0.0, wake - now))
+            ready = bool(select.select((sock,), (), (), max(0.0, wake - now))[0])  # µs timeout, unlike poll
 
     def _datagram(self, buf: bytearray, n: int, addr, now: float) -> None:  # noqa: ANN001
         f = _unpack_command(buf, 0) if n == _COMMAND_SIZE else None
