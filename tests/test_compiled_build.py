@@ -104,10 +104,12 @@ cases["estop"] = run(walk, stop_how="emergency_stop")
 cases["abort"] = run(walk, stop_how="abort")
 cases["nan sensor"] = run(walk, fault="nan")
 cases["stale sensor"] = run(walk, fault="stale")
+from app.recording.schema import COLUMN_OFFSETS
+SAFE = COLUMN_OFFSETS["safe"]  # by name: since the row grew target_tick and target_time_s, -4 is not it
 out = ["COMPILED" if c.in_use() else "PURE"]
 for name, sink in cases.items():
     rows = np.asarray(sink.trials[0], dtype=np.float64)
-    out.append(f"{name}\t{len(rows)}\t{int(rows[:, -4].sum()) if rows.size else 0}\t"
+    out.append(f"{name}\t{len(rows)}\t{int(rows[:, SAFE].sum()) if rows.size else 0}\t"
                f"{hashlib.sha256(rows.tobytes()).hexdigest()}")
 with tempfile.TemporaryDirectory() as d:
     now = [0.0]
