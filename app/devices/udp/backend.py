@@ -227,7 +227,7 @@ class UdpBackend(LinkFigures, Backend):
                 wait_s = self._next_deadline - time.perf_counter()
                 if not select.select((sock,), (), (), wait_s if wait_s > 0.0 else 0.0)[0]:
                     if wait_s > 0.0:
-                        continue  # woken early (a signal): wait out the rest
+                        continue  # timed out: look once more (select with 0), then it is stale
                     break  # the deadline passed with nothing queued: stale
             elif not poll(0):
                 break
