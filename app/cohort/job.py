@@ -90,7 +90,10 @@ def _args(job: ParticipantJob, s: SessionJob, resume: str) -> argparse.Namespace
     return argparse.Namespace(resume=resume or None, protocol=s.protocol_path, rig=None, backend=job.backend,
                               participant=job.participant_id, out=s.session_dir, toe_offset_deg=None,
                               height_m=None, wrist_side=None, seed=job.seed, speed="max", only=None,
-                              participant_state=state_path(s))
+                              participant_state=state_path(s), recorder_threads=0)
+# recorder_threads=0: each worker compresses in its own thread. A cohort's parallelism is its workers,
+# one per core; the recorder's pool thread of `teleop run` would make every worker use ~1.1 cores and
+# cap two workers on two cores at ~1.8x (bench/cohort.py measured 1.38-1.76x with it).
 
 
 def _save_learning(backend: object, args: argparse.Namespace, seed: int, protocol_name: str) -> str:
@@ -108,7 +111,7 @@ def run_one_session(job: ParticipantJob, s: SessionJob) -> dict[str, Any]:
     """Run (or continue, or skip) one session; the session's record for the manifest."""
     from app.protocol.loader import load_plan
     from app.recording.reader import read_session
-    from app.recording.sink import RecorderSink
+    from app.recording.sink import RecorderSink, sensor_packings
     from app.runtime.clock import VirtualClock
     from app.runtime.headless import prepare
     from app.runtime.session import run_session
@@ -126,8 +129,8 @@ def run_one_session(job: ParticipantJob, s: SessionJob) -> dict[str, Any]:
     args = _args(job, s, path if status else "")
     plan, indices, recorder, fit, seed, participant, backend = prepare(args)
     try:
-        result = run_session(plan, indices, backend, fit, RecorderSink(recorder), VirtualClock(), StopRequest(),
-                             participant, job.backend, seed)
+        result = run_session(plan, indices, backend, fit, RecorderSink(recorder, packings=sensor_packings(backend)),
+                             VirtualClock(), StopRequest(), participant, job.backend, seed)
     finally:
         recorder.close()
     info = read_session(recorder.path)

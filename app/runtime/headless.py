@@ -120,6 +120,8 @@ def prepare(args: argparse.Namespace):
     options = {"fsync": fsync, "threads": 1}  # chunks converted and compressed off the loop's thread
     if args.speed == "max":
         options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
+    if getattr(args, "recorder_threads", None) is not None:  # a caller that parallelises itself (the cohort)
+        options["threads"] = int(args.recorder_threads)
     try:
         if session.resuming:
             indices = list(range(session.start_index, len(plan.trials)))

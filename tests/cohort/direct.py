@@ -45,7 +45,9 @@ def wrist_errors(paths: list[str]) -> dict[tuple[int, str, bool], float]:
     n = min(len(c) for *_, c in trials)
     out = {}
     for day, attrs, g, cyc in trials:
-        err = g["wrist_desired_deg"][:] - g["wrist_angle_deg"][:]
+        wrist = g["wrist_angle_deg"]  # format 3: the encoder's counts, unpacked as any CF reader does
+        err = g["wrist_desired_deg"][:] - (wrist[:] * wrist.attrs.get("scale_factor", 1.0)
+                                           + wrist.attrs.get("add_offset", 0.0))
         rms = [np.sqrt(np.mean(err[a:b] ** 2)) for a, b in cyc[len(cyc) - n:]]
         out[(day, str(attrs["block"]), bool(attrs["haptics"]))] = float(np.mean(rms))
     return out
