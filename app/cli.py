@@ -102,6 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--out", default=None, metavar="DIR",
                    help="folder for the exported files (default: <session>_csv or <session>_mat beside it)")
 
+    sc = sub.add_parser("schema", help="the protocol files' JSON Schema (draft 2020-12), for editors")
+    sc.add_argument("--out", default=None, metavar="FILE", help="write it to FILE (default: print it)")
+
     from app.devices.rig_cli import add_rig_parser
 
     add_rig_parser(sub)
@@ -186,6 +189,24 @@ def cmd_validate(paths: list[str]) -> int:
     return EXIT_OK
 
 
+def cmd_schema(out: str | None) -> int:
+    from pathlib import Path
+
+    from app.protocol.editor_schema import schema_text
+
+    if out is None:
+        sys.stdout.write(schema_text())
+        return EXIT_OK
+    target = Path(out)
+    if not target.parent.is_dir():
+        print(f"teleop schema: error: --out {out}: folder {target.parent} does not exist; create it first",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    target.write_text(schema_text(), encoding="utf-8")
+    print(f"wrote {target}")
+    return EXIT_OK
+
+
 def _path_problem(args: argparse.Namespace) -> str | None:
     """The first bad path among a command's arguments (see app/cli_paths.py), or None."""
     from app.cli_paths import input_file_problem, out_dir_problem
@@ -257,6 +278,8 @@ def _main(argv: list[str] | None) -> int:
         from app.recording.export import export_command
 
         return export_command(args.session, args.to, args.out)
+    if args.command == "schema":
+        return cmd_schema(args.out)
     if args.command == "rig":
         from app.devices.rig_cli import rig_command
 

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Benchtop: ankle prosthesis position response (paper Sec. IV-B, Fig. 5): the prosthesis held in
 # mid-air so every digit moves freely; the position chain of Eq. 1 (ankle angle -> digit angles with
 # the fit's height and toe offset -> motor drums, cable compensation k_c), no iterative learning, a

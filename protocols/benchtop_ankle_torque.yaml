@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Benchtop: ankle prosthesis torque response (paper Sec. IV-A, Fig. 5): every digit's tip clamped in a
 # rigid frame, Eq. 4 torque control (velocity of the motor drum from the digit's torque error), a sine
 # of digit torque at 1, 2, ..., 10 Hz, 3 s each. All three digits get the same reference at once;

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Benchtop: ankle torque measurement accuracy (paper Sec. IV-A): known torques of 0 to 15 N·m applied
 # at the digits (the largest torque the paper applied) while the prosthesis holds its neutral pose;
 # the strain gauges' readings are compared with the known torque over the last 1.5 s of each 3 s step,

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Loaded-cable test: identifies k_c of Eq. 1 (an addition to the paper's five Sec. IV tests; the paper
 # names k_c, Table I, but not how it was found). The prosthesis emulator holds its neutral pose while
 # known torques of 0-60 N·m, the range a toe carries in walking, hang at every digit; per steady step

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Benchtop: wrist exoskeleton static torque accuracy (paper Sec. IV-C): the virtual spring of Eq. 5
 # about the neutral angle, five known masses hung from the wrist base in turn, the whole series three
 # times, first with the device upright (the exoskeleton holds the mass with extension torque), then

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Benchtop: wrist exoskeleton open-loop torque response (paper Sec. IV-C, Fig. 5): a copy of the
 # exoskeleton with a 6-axis force/torque sensor (ATI Nano17) in the joint opposite the capstan drive,
 # its main frame grounded; the commanded wrist torque is a sine at 0.25, 0.5, ..., 10 Hz, 3 s each,

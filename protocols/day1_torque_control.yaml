@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Day 1 of the walking experiment of Welker et al., Sec. V-A and Fig. 6:
 # the participant acclimates to the system, then practises and is tested on TORQUE control.
 #

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # Day 2 of the walking experiment of Welker et al., Sec. V-A and Fig. 6: POSITION control,
 # first without haptic feedback, then the same blocks again with it.
 #

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=protocol.schema.json
 # A 2-minute tour for newcomers: one of each kind of trial, on the simulated rig or the real one.
 #   teleop validate protocols/demo.yaml
 #   teleop run protocols/demo.yaml --backend sim --out runs/

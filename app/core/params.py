@@ -135,6 +135,49 @@ OVERRUN_LIMIT_MAX_S = 0.005
 
 
 @dataclass(frozen=True)
+class Range:
+    """The values a field allows: `low`..`high`, each end closed unless marked open; `message` is what
+    a value outside reads (`must be within 0–5 °/N·m`). The one table behind `Gains`' validation, the
+    protocol JSON Schema (`teleop schema`) and docs/protocol_reference.md."""
+
+    low: float
+    high: float
+    message: str
+    low_open: bool = False
+    high_open: bool = False
+
+    def admits(self, value: float) -> bool:
+        above = value > self.low if self.low_open else value >= self.low
+        below = value < self.high if self.high_open else value <= self.high
+        return above and below
+
+
+_TIGHTEN = "(a protocol may only tighten it)"
+GAIN_RANGES: dict[str, Range] = {
+    "alpha": Range(0.05, 2.0, "must be within 0.05–2.0"),
+    "k_c_deg_per_nm": Range(0.0, 5.0, "must be within 0–5 °/N·m"),
+    "k_l": Range(0.0, 1.0, "must be within 0–1"),
+    "ilc_delay_s": Range(0.0, 0.2, "must be within 0–0.2 s"),
+    "ilc_bins": Range(10, 1000, "must be within 10–1000"),
+    "k_t": Range(0.0, 0.02, "must be within 0–0.02 (1 N·m per 50 N·m)"),
+    "k_s_nm_per_deg": Range(0.0, 20.0, "must be within 0–20 N·m/°"),
+    "k_a_nm_per_deg": Range(-5.0, 5.0, "must be within ±5 N·m/°"),
+    "k_p_deg_s_per_nm": Range(0.0, 200.0, "must be within 0–200 °/s per N·m", low_open=True),
+    "k_w_nm_per_deg": Range(0.0, 0.1, "must be within 0–0.1 N·m/°"),
+    "wrist_torque_limit_nm": Range(0.0, math.inf, "must not be negative"),
+    # the safety settings may only be tightened: their defaults are the loosest the software allows
+    "wrist_torque_rate_max_nm_s": Range(0.0, WRIST_RATE_MAX_NM_S,
+                                        f"must be within 0–{WRIST_RATE_MAX_NM_S:g} N·m/s {_TIGHTEN}", low_open=True),
+    "ramp_s": Range(0.0, 5.0, "must be within 0–5 s", low_open=True),
+    "stale_ticks": Range(1, STALE_TICKS_MAX, f"must be within 1–{STALE_TICKS_MAX} ticks {_TIGHTEN}"),
+    "overrun_limit_s": Range(0.0, OVERRUN_LIMIT_MAX_S, f"must be within 0–{OVERRUN_LIMIT_MAX_S:g} s {_TIGHTEN}",
+                             low_open=True),
+}
+"""Gain -> the values it allows (checked by `Gains.__post_init__`; the device bound of
+`wrist_torque_limit_nm` by `Gains.validate_against`)."""
+
+
+@dataclass(frozen=True)
 class Gains:
     """Controller gains (paper Table I) and the safety settings (app/core/safety.py)."""
 
@@ -184,33 +227,9 @@ class Gains:
     def __post_init__(self) -> None:
         _check_finite(self)
         n = type(self).__name__
-        _require(n, "alpha", 0.05 <= self.alpha <= 2.0, f"must be within 0.05–2.0, got {self.alpha!r}")
-        _require(n, "k_c_deg_per_nm", 0.0 <= self.k_c_deg_per_nm <= 5.0,
-                 f"must be within 0–5 °/N·m, got {self.k_c_deg_per_nm!r}")
-        _require(n, "k_l", 0.0 <= self.k_l <= 1.0, f"must be within 0–1, got {self.k_l!r}")
-        _require(n, "ilc_delay_s", 0.0 <= self.ilc_delay_s <= 0.2, f"must be within 0–0.2 s, got {self.ilc_delay_s!r}")
-        _require(n, "ilc_bins", 10 <= self.ilc_bins <= 1000, f"must be within 10–1000, got {self.ilc_bins!r}")
-        _require(n, "k_t", 0.0 <= self.k_t <= 0.02, f"must be within 0–0.02 (1 N·m per 50 N·m), got {self.k_t!r}")
-        _require(n, "k_s_nm_per_deg", 0.0 <= self.k_s_nm_per_deg <= 20.0,
-                 f"must be within 0–20 N·m/°, got {self.k_s_nm_per_deg!r}")
-        _require(n, "k_a_nm_per_deg", abs(self.k_a_nm_per_deg) <= 5.0,
-                 f"must be within ±5 N·m/°, got {self.k_a_nm_per_deg!r}")
-        _require(n, "k_p_deg_s_per_nm", 0.0 < self.k_p_deg_s_per_nm <= 200.0,
-                 f"must be within 0–200 °/s per N·m, got {self.k_p_deg_s_per_nm!r}")
-        _require(n, "k_w_nm_per_deg", 0.0 <= self.k_w_nm_per_deg <= 0.1,
-                 f"must be within 0–0.1 N·m/°, got {self.k_w_nm_per_deg!r}")
-        _require(n, "wrist_torque_limit_nm", self.wrist_torque_limit_nm >= 0.0,
-                 f"must not be negative, got {self.wrist_torque_limit_nm!r}")
-        # the safety settings may only be tightened: their defaults are the loosest the software allows
-        _require(n, "wrist_torque_rate_max_nm_s", 0.0 < self.wrist_torque_rate_max_nm_s <= WRIST_RATE_MAX_NM_S,
-                 f"must be within 0–{WRIST_RATE_MAX_NM_S:g} N·m/s (a protocol may only tighten it), "
-                 f"got {self.wrist_torque_rate_max_nm_s!r}")
-        _require(n, "ramp_s", 0.0 < self.ramp_s <= 5.0, f"must be within 0–5 s, got {self.ramp_s!r}")
-        _require(n, "stale_ticks", 1 <= self.stale_ticks <= STALE_TICKS_MAX,
-                 f"must be within 1–{STALE_TICKS_MAX} ticks (a protocol may only tighten it), got {self.stale_ticks!r}")
-        _require(n, "overrun_limit_s", 0.0 < self.overrun_limit_s <= OVERRUN_LIMIT_MAX_S,
-                 f"must be within 0–{OVERRUN_LIMIT_MAX_S:g} s (a protocol may only tighten it), "
-                 f"got {self.overrun_limit_s!r}")
+        for name, allowed in GAIN_RANGES.items():
+            value = getattr(self, name)
+            _require(n, name, allowed.admits(value), f"{allowed.message}, got {value!r}")
 
     def validate_against(self, device: DeviceParams) -> None:
         _require("Gains", "wrist_torque_limit_nm", self.wrist_torque_limit_nm <= device.wrist_torque_max_nm,

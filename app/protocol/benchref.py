@@ -38,6 +38,10 @@ SWEEP_MAX_FREQUENCY_HZ = 100.0
 MAX_SWEEP_STEPS = 400
 MAX_STEP_VALUES = 50
 MAX_REPEATS = 20
+SWEEP_MAX_SECONDS_EACH_S = 60.0
+"""The longest a sweep holds one frequency."""
+STEPS_MAX_SECONDS_S = 600.0
+"""The longest a step (`seconds_each`, `average_last_s`) lasts."""
 UNITS_HINT = "deg for ankle_position_response, N·m for ankle_torque_response and wrist_torque_response"
 
 
@@ -132,7 +136,7 @@ def read_sweep(node: YNode, line: int, path: str, report: Report) -> Any:
         report.add(sweep.key_lines["amplitude"], join(path, "amplitude"),
                    f"must be positive ({UNITS_HINT}), got {amplitude:g}")
         amplitude = INVALID
-    seconds = _optional(sweep, "seconds_each", path, report, read_positive, "s", 60.0)
+    seconds = _optional(sweep, "seconds_each", path, report, read_positive, "s", SWEEP_MAX_SECONDS_EACH_S)
     offset = _optional(sweep, "offset", path, report, read_number)
     if not ok or INVALID in (freqs, amplitude, seconds, offset):
         return INVALID
@@ -182,7 +186,7 @@ def read_steps(node: YNode, line: int, path: str, report: Report) -> Any:
             report.add(steps.line, join(path, key), f"missing; give {hint}")
             ok = False
     values = _optional(steps, "values", path, report, _number_list, "known loads", MAX_STEP_VALUES)
-    seconds = _optional(steps, "seconds_each", path, report, read_positive, "s", 600.0)
+    seconds = _optional(steps, "seconds_each", path, report, read_positive, "s", STEPS_MAX_SECONDS_S)
     repeats = None
     if "repeats" in steps.items:
         repeats = read_number(steps.items["repeats"], steps.key_lines["repeats"], join(path, "repeats"), report,
@@ -192,7 +196,7 @@ def read_steps(node: YNode, line: int, path: str, report: Report) -> Any:
                        f"must be within 1–{MAX_REPEATS}, got {repeats}")
             repeats = INVALID
     directions = _optional(steps, "directions", path, report, _directions)
-    average = _optional(steps, "average_last_s", path, report, read_positive, "s", 600.0)
+    average = _optional(steps, "average_last_s", path, report, read_positive, "s", STEPS_MAX_SECONDS_S)
     if not ok or INVALID in (values, seconds, repeats, directions, average):
         return INVALID
     for i, v in enumerate(values):

@@ -21,7 +21,8 @@ from app.protocol.yamltree import YList, YMap, YScalar
 
 FIELD_KEYS = ("type", "choices", "required", "default", "help")
 TYPES = ("str", "int", "float", "choice")
-_NAME = re.compile(r"^[a-z][a-z0-9_]{0,39}$")
+NAME_PATTERN = r"^[a-z][a-z0-9_]{0,39}$"
+_NAME = re.compile(NAME_PATTERN)
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,8 @@ TRAJECTORIES_DIR = shipped_dir("trajectories")
 SINE_KEYS = ("amplitude_deg", "frequency_hz", "window_s", "offset_deg")
 SINE_MAX_FREQUENCY_HZ = 20.0
 """Above the 6 Hz walking content and the devices' bandwidth (paper Sec. IV); a typo guard."""
+SINE_MAX_WINDOW_S = 600.0
+"""The longest fade-in window of an inline sine."""
 
 
 class TrajectoryReader:
@@ -79,7 +81,7 @@ class TrajectoryReader:
             if key == "frequency_hz":
                 values[key] = read_positive(*args, "Hz", SINE_MAX_FREQUENCY_HZ)
             elif key == "window_s":
-                values[key] = read_positive(*args, "s", 600.0)
+                values[key] = read_positive(*args, "s", SINE_MAX_WINDOW_S)
             else:
                 values[key] = read_number(*args)
         amplitude = values.get("amplitude_deg")
