@@ -4,6 +4,9 @@
 
 - docs/recording_format.md: the dataset table between `<!-- columns:begin -->` and
   `<!-- columns:end -->`, from `app.recording.schema.markdown_table()`.
+- docs/protocols.md: the gains and device tables between `<!-- gains:begin -->`/`<!-- gains:end -->`
+  and `<!-- device:begin -->`/`<!-- device:end -->`, from `app.protocol.reference_md`.
+- docs/protocol_reference.md: the whole file, from `app.protocol.reference_md.reference()`.
 `--check` changes nothing and exits 1 if a file is not current (the tests run the same check).
 """
 
@@ -29,7 +32,31 @@ def render_recording_format(text: str) -> str:
     return f"{head}{BEGIN}\n{markdown_table()}{END}{tail}"
 
 
-GENERATED = {ROOT / "docs" / "recording_format.md": render_recording_format}
+def _between(text: str, name: str, body: str, where: str) -> str:
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    head, sep, rest = text.partition(begin)
+    if not sep or end not in rest:
+        raise SystemExit(f"{where}: markers {begin} … {end} not found")
+    _, _, tail = rest.partition(end)
+    return f"{head}{begin}\n{body}{end}{tail}"
+
+
+def render_protocols(text: str) -> str:
+    from app.protocol.reference_md import device_table, gains_table
+
+    text = _between(text, "gains", gains_table(), "docs/protocols.md")
+    return _between(text, "device", device_table(), "docs/protocols.md")
+
+
+def render_reference(_: str) -> str:
+    from app.protocol.reference_md import reference
+
+    return reference()
+
+
+GENERATED = {ROOT / "docs" / "recording_format.md": render_recording_format,
+             ROOT / "docs" / "protocols.md": render_protocols,
+             ROOT / "docs" / "protocol_reference.md": render_reference}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     stale = []
     for path, render in GENERATED.items():
-        old = path.read_text(encoding="utf-8")
+        old = path.read_text(encoding="utf-8") if path.exists() else ""
         new = render(old)
         if new != old:
             stale.append(path)

@@ -141,14 +141,15 @@ def _trajectory() -> Schema:
 
 
 def _settings() -> dict[str, Schema]:
-    ilc = {"description": "iterative learning (Eq. 1) in the last `last_s` seconds; null or false for none",
+    ilc = {"description": "iterative learning (Eq. 1) in the last `last_s` seconds; null or false for none "
+                          f"(built-in {'null' if schema.BUILTIN['ilc'] is None else schema.BUILTIN['ilc']})",
            "oneOf": [{"type": "null"}, {"const": False},
                      _object({"last_s": _positive(schema.MAX_DURATION_S, "s")}, schema.ILC_KEYS)]}
     out: dict[str, Schema] = {
         "kind": _enum(KINDS, "the block's kind"),
         "posture": _enum(schema.POSTURES, "the participant's posture"),
         "mode": _enum(schema.ALLOWED_MODES, "control mode or benchtop test"),
-        "haptics": {"type": "boolean", "description": f"haptic feedback (built-in {schema.BUILTIN['haptics']})"},
+        "haptics": {"type": "boolean", "description": f"haptic feedback (built-in {str(schema.BUILTIN['haptics']).lower()})"},
         "ilc": ilc,
         "x_axis": _enum(X_AXES, "the trajectory's x axis (built-in: the trajectory's)"),
         "duration_s": _positive(schema.MAX_DURATION_S, f"s (built-in {schema.BUILTIN['duration_s']:g})"),
