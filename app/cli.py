@@ -92,6 +92,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     g.add_argument("--screen", type=int, default=-1, metavar="N",
                    help="screen for the participant window (default: the last one)")
+    g.add_argument("--info", action="append", default=[], metavar="KEY=VALUE",
+                   help="a session field the protocol declares under session_info: (repeatable); the start "
+                        "dialog asks for them when it opens")
     g.add_argument("--control", choices=("auto", "process", "inprocess"), default="auto",
                    help="where the 1 kHz loop runs: its own process (default) or a thread (debugging)")
     _add_fit_args(g)

@@ -81,6 +81,9 @@ class SessionSetup:
     rig_path: str = ""
     """A rig file (`--rig`, the start dialog's Rig field): its backend and device replace `backend` and
     `rig_device` when the setup is resolved; empty: `backend` with the built-in device."""
+    session_info: tuple[tuple[str, str], ...] = ()
+    """The protocol's `session_info:` fields as given (start dialog, `teleop gui --info key=value`);
+    completed with their defaults and checked by `session_info_values` when the file is created."""
 
 
 @dataclass(frozen=True)
@@ -103,8 +106,13 @@ class ResolvedSession:
 
 
 def setup_from_args(args: argparse.Namespace) -> SessionSetup:
-    """The `teleop gui` flags as a setup (missing ones empty)."""
-    return SessionSetup(participant=args.participant or "", protocol_path=args.protocol or "",
+    """The `teleop gui` flags as a setup (missing ones empty); BadInput for a malformed `--info`."""
+    from app.protocol.session_fields import parse_info_args
+
+    given, bad = parse_info_args(list(getattr(args, "info", None) or []))
+    if bad:
+        raise BadInput("; ".join(bad))
+    return SessionSetup(session_info=tuple(given.items()), participant=args.participant or "", protocol_path=args.protocol or "",
                         out_dir=args.out, toe_offset_deg=args.toe_offset_deg, height_m=args.height_m,
                         wrist_side=args.wrist_side, resume_path=args.resume or "", backend=args.backend,
                         seed=args.seed, speed=float(args.speed), screen=getattr(args, "screen", -1),
@@ -191,6 +199,17 @@ def _participant_json(backend: str, seed: int) -> str:
     return participant_model_json(backend, seed)
 
 
+def session_info_values(session: ResolvedSession) -> dict[str, str]:
+    """The protocol's session fields as the file stores them: given, else the default — the same
+    `resolve_info` as `teleop run --info`. BadInput saying what is missing or wrong."""
+    from app.protocol.session_fields import resolve_info
+
+    values, problems = resolve_info(session.plan.session_fields, dict(session.setup.session_info))
+    if problems:
+        raise BadInput("; ".join(problems))
+    return values
+
+
 def open_recorder(session: ResolvedSession, status: ControlStatus) -> SessionRecorder:
     """Create the session file (or reopen the resumed one), with what the control process got
     (priority, pinned core, core keeper) among its attributes. Raises BadInput if that fails."""
@@ -199,7 +218,8 @@ def open_recorder(session: ResolvedSession, status: ControlStatus) -> SessionRec
         if session.resuming:
             return SessionRecorder.open_existing(setup.resume_path, **RECORDER_OPTIONS)
         plan = session.plan
-        meta = SessionMeta(participant=session.participant, protocol_name=plan.name,
+        info = session_info_values(session)
+        meta = SessionMeta(session_info=info, participant=session.participant, protocol_name=plan.name,
                            protocol_path=setup.protocol_path, protocol_yaml=plan.yaml_text,
                            software_version=__version__, start_time=now_iso(), backend=setup.backend,
                            seed=session.seed, fit_toe_offset_deg=session.fit.toe_offset_deg,

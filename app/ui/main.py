@@ -29,6 +29,7 @@ from app.runtime.setup import (
     ResolvedSession,
     open_recorder,
     resolve,
+    session_info_values,
     setup_from_args,
 )
 
@@ -153,10 +154,12 @@ def gui_command(args: argparse.Namespace) -> int:
     from PySide6.QtWidgets import QApplication, QDialog
 
     app = QApplication.instance() or QApplication([sys.argv[0] if sys.argv else "teleop"])
-    setup = setup_from_args(args)
     try:
+        setup = setup_from_args(args)
         if setup.resume_path or (setup.participant and setup.protocol_path):
             session = resolve(setup)
+            if not session.resuming:
+                session_info_values(session)  # a missing --info field: said before the rig starts
         else:
             from app.ui.start_dialog import StartDialog
 

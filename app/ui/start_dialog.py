@@ -41,6 +41,7 @@ from app.protocol.loader import ProtocolError, describe_plan, load_plan
 from app.recording import participants
 from app.runtime.setup import BadInput, ResolvedSession, SessionSetup, resolve
 from app.ui.screens import screen_labels
+from app.ui.session_fields_form import SessionFieldsForm
 
 CHOOSE = "— choose —"
 DEFAULT_OUT = SessionSetup().out_dir
@@ -144,6 +145,8 @@ class StartDialog(QDialog):
 
         v = QVBoxLayout(self)
         v.addLayout(form)
+        self.session_fields = SessionFieldsForm()
+        v.addWidget(self.session_fields)
         v.addWidget(self.resume_label)
         v.addWidget(QLabel("Protocol"))
         v.addWidget(self.summary, 1)
@@ -166,7 +169,8 @@ class StartDialog(QDialog):
             wrist_side=None if self.wrist_side.currentText() == CHOOSE else self.wrist_side.currentText(),
             toe_offset_deg=self.toe_offset.value(), height_m=self.height.value(),
             screen=self.screen_choice.currentIndex(), resume_path=self.resume_path,
-            rig_path=self.rig.text().strip() or DEFAULT_RIG)
+            rig_path=self.rig.text().strip() or DEFAULT_RIG,
+            session_info=() if self.resume_path else tuple(self.session_fields.values().items()))
 
     def recall_participant(self) -> None:
         """Fill in the wrist side and fit this participant had last time in this data folder."""
@@ -191,11 +195,13 @@ class StartDialog(QDialog):
         try:
             plan = load_plan(path)
         except ProtocolError as err:
+            self.session_fields.set_fields(())
             self.summary.setPlainText("\n".join(err.messages))
             self.problems.setText(f"{len(err.messages)} problem(s) in the protocol; fix the file, then choose it again")
             return False
         self.summary.setPlainText(describe_plan(plan))
         self.problems.setText("")
+        self.session_fields.set_fields(() if self.resume_path else plan.session_fields)
         return True
 
     def set_resume(self, path: str) -> None:
@@ -203,6 +209,8 @@ class StartDialog(QDialog):
         resuming = bool(path)
         for w in self.new_fields:
             w.setEnabled(not resuming)
+        if resuming:  # the file already holds the session information
+            self.session_fields.set_fields(())
         self.new_button.setVisible(resuming)
         self.setWindowTitle("Resume session" if resuming else "New session")
         self.start_button.setText("Resume session" if resuming else "Start session")
@@ -268,6 +276,12 @@ class StartDialog(QDialog):
         super().reject()
 
     def accept(self) -> None:
+        if not self.resume_path:
+            self.check_protocol()  # the session fields of the protocol as it is now
+            missing = self.session_fields.problem()
+            if missing:
+                self.problems.setText(missing)
+                return
         try:
             resolved = resolve(self.setup())
         except BadInput as err:
