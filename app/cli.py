@@ -92,6 +92,14 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     g.add_argument("--screen", type=int, default=-1, metavar="N",
                    help="screen for the participant window (default: the last one)")
+    g.add_argument("--lsl", action="store_true",
+                   help="stream telemetry and markers to the Lab Streaming Layer, as teleop run --lsl does "
+                        "(the start dialog's 'Stream to LSL')")
+    g.add_argument("--lsl-wait-s", type=float, default=0.0, metavar="S",
+                   help="with --lsl: wait up to S seconds for a consumer at the start and for it to leave at the end")
+    g.add_argument("--info", action="append", default=[], metavar="KEY=VALUE",
+                   help="a session field the protocol declares under session_info: (repeatable); the start "
+                        "dialog asks for them when it opens")
     g.add_argument("--control", choices=("auto", "process", "inprocess"), default="auto",
                    help="where the 1 kHz loop runs: its own process (default) or a thread (debugging)")
     _add_fit_args(g)
@@ -101,6 +109,9 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--to", required=True, choices=("csv", "mat"), help="csv: one file per trial; mat: scipy.io.savemat")
     x.add_argument("--out", default=None, metavar="DIR",
                    help="folder for the exported files (default: <session>_csv or <session>_mat beside it)")
+
+    sc = sub.add_parser("schema", help="the protocol files' JSON Schema (draft 2020-12), for editors")
+    sc.add_argument("--out", default=None, metavar="FILE", help="write it to FILE (default: print it)")
 
     from app.devices.rig_cli import add_rig_parser
 
@@ -186,6 +197,24 @@ def cmd_validate(paths: list[str]) -> int:
     return EXIT_OK
 
 
+def cmd_schema(out: str | None) -> int:
+    from pathlib import Path
+
+    from app.protocol.editor_schema import schema_text
+
+    if out is None:
+        sys.stdout.write(schema_text())
+        return EXIT_OK
+    target = Path(out)
+    if not target.parent.is_dir():
+        print(f"teleop schema: error: --out {out}: folder {target.parent} does not exist; create it first",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    target.write_text(schema_text(), encoding="utf-8")
+    print(f"wrote {target}")
+    return EXIT_OK
+
+
 def _path_problem(args: argparse.Namespace) -> str | None:
     """The first bad path among a command's arguments (see app/cli_paths.py), or None."""
     from app.cli_paths import input_file_problem, out_dir_problem
@@ -257,6 +286,8 @@ def _main(argv: list[str] | None) -> int:
         from app.recording.export import export_command
 
         return export_command(args.session, args.to, args.out)
+    if args.command == "schema":
+        return cmd_schema(args.out)
     if args.command == "rig":
         from app.devices.rig_cli import rig_command
 
