@@ -29,7 +29,7 @@ BOUND = re.compile(r"^(?:(?P<low>[−\d.]+) (?P<lop><|≤) )?x(?: (?P<hop><|≤)
 
 
 def test_the_reference_is_current() -> None:
-    assert TEXT == reference(), "run: python tools/gen_docs.py"
+    assert reference() == TEXT, "run: python tools/gen_docs.py"
     check = subprocess.run([sys.executable, "tools/gen_docs.py", "--check"], cwd=REPO, capture_output=True,
                            text=True)
     assert check.returncode == 0, check.stdout + check.stderr
@@ -50,7 +50,9 @@ def _row(name: str) -> list[str]:
 def _bounds(cell: str) -> tuple[float | None, bool, float | None, bool]:
     m = BOUND.match(cell)
     assert m, f"no bounds in {cell!r}"
-    num = (lambda t: float(t.replace("−", "-")) if t else None)
+    def num(t: str | None) -> float | None:
+        return float(t.replace("−", "-")) if t else None
+
     if m.group("lop2"):
         return num(m.group("low2")), m.group("lop2") == ">", None, False
     return num(m.group("low")), m.group("lop") == "<", num(m.group("high")), m.group("hop") == "<"
