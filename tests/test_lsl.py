@@ -53,9 +53,14 @@ def _host(address: str) -> str:
     return host.split("%", 1)[0]
 
 
+def _wildcard(host: str) -> bool:
+    """ss's `*` or an unspecified address: a socket bound to no one interface (never a peer we send to)."""
+    return host == "*" or ipaddress.ip_address(host).is_unspecified
+
+
 def _loopback_or_unbound(address: str) -> bool:
     host = _host(address)
-    if host in ("*", "0.0.0.0", "::"):
+    if _wildcard(host):
         return address.endswith(":*")  # a peer "*:*": not connected anywhere
     return ipaddress.ip_address(host).is_loopback
 
@@ -87,7 +92,7 @@ def test_lsl_streams_carry_the_session_files_rows_and_markers_on_loopback_only(t
     # every connection is loopback to loopback; what is not connected is bound to loopback or, for
     # liblsl's service ports (it has no setting to bind them elsewhere), to the wildcard address
     assert all(_loopback_or_unbound(local) and _loopback_or_unbound(peer) for local, peer in connected), sockets
-    assert all(_loopback_or_unbound(local) or _host(local) in ("0.0.0.0", "*") for local, _ in sockets), sockets
+    assert all(_loopback_or_unbound(local) or _wildcard(_host(local)) for local, _ in sockets), sockets
 
     got = json.loads(got_json)
     path = Path(run_out.strip().splitlines()[-1])

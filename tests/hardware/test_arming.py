@@ -20,21 +20,7 @@ from app.devices.arming import GAUGE_ZERO_TOL_NM, check_samples
 from app.devices.rig_file import load_rig
 from app.devices.udp import wire
 
-from .link_helpers import LOOPBACK, Emulator, seated, write
-
-
-@pytest.fixture
-def emulator(tmp_path):
-    emus: list[Emulator] = []
-
-    def start(*args: str) -> Emulator:
-        e = Emulator(tmp_path, *args)
-        emus.append(e)
-        return e
-
-    yield start
-    for e in emus:
-        e.close()
+from .link_helpers import LOOPBACK, seated, write
 
 
 def _run(capsys, protocol: Path, rig: Path, out: Path) -> tuple[int, str, str]:

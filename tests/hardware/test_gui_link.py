@@ -19,23 +19,9 @@ from app.runtime.setup import SessionSetup, resolve
 from app.ui.main import build_gui, gui_command, make_link
 from tests.ui.helpers import press
 
-from .link_helpers import MIXED, Emulator, seated, write
+from .link_helpers import MIXED, seated, write
 
 WAIT_MS = 30_000
-
-
-@pytest.fixture
-def emulator(tmp_path):
-    emus: list[Emulator] = []
-
-    def start(*args: str) -> Emulator:
-        e = Emulator(tmp_path, *args)
-        emus.append(e)
-        return e
-
-    yield start
-    for e in emus:
-        e.close()
 
 
 @pytest.fixture

@@ -25,21 +25,7 @@ from app.devices.rig_file import load_rig
 from app.devices.udp import wire
 from app.devices.udp.backend import UdpBackend
 
-from .link_helpers import LOOPBACK, MIXED, Emulator, host, seated, write
-
-
-@pytest.fixture
-def emulator(tmp_path, request):
-    emus = []
-
-    def start(*args, **kw):
-        e = Emulator(tmp_path, *args, **kw)
-        emus.append(e)
-        return e
-
-    yield start
-    for e in emus:
-        e.close()
+from .link_helpers import LOOPBACK, MIXED, host, seated, write
 
 
 def _run(capsys, protocol: Path, rig: Path, out: Path) -> tuple[int, Path | None, str]:

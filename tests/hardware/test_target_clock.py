@@ -12,21 +12,7 @@ import pytest
 
 from app.cli import main
 
-from .link_helpers import Emulator, seated, write
-
-
-@pytest.fixture
-def emulator(tmp_path):
-    emus: list[Emulator] = []
-
-    def start(*args: str) -> Emulator:
-        e = Emulator(tmp_path, *args)
-        emus.append(e)
-        return e
-
-    yield start
-    for e in emus:
-        e.close()
+from .link_helpers import seated, write
 
 
 def _run(capsys, protocol: Path, rig_args: list[str], out: Path) -> tuple[int, Path, str]:
