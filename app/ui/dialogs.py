@@ -97,47 +97,43 @@ def ask_bad_reason(parent: QWidget | None, run: str) -> str | None:
     return dialog.text() if ok else None
 
 
-def confirm_quit(parent: QWidget | None, trial: str) -> bool:
-    """Ask before quitting while `trial` runs (it is aborted, then the file closed)."""
-    box = QMessageBox(QMessageBox.Icon.Warning, "Quit during a trial",
-                      f"{trial} is running. Quit anyway?\n\nThe trial is aborted (reason: the experimenter "
-                      "quit), its recording is kept, and the session file is closed.",
-                      QMessageBox.StandardButton.Cancel, parent)
-    quit_button = box.addButton("Abort trial and quit", QMessageBox.ButtonRole.DestructiveRole)
+def _confirm(parent: QWidget | None, icon: QMessageBox.Icon, title: str, text: str, yes_text: str,
+             role: QMessageBox.ButtonRole, cancel_default: bool = True) -> bool:
+    """A Cancel / `yes_text` question, Esc cancelling (it is E-STOP elsewhere); True on an explicit click."""
+    box = QMessageBox(icon, title, text, QMessageBox.StandardButton.Cancel, parent)
+    yes = box.addButton(yes_text, role)
+    if cancel_default:
+        box.setDefaultButton(QMessageBox.StandardButton.Cancel)
     with EscapeFilter.during(box.reject):
         box.exec()
     _back_to(parent)
-    return box.clickedButton() is quit_button
+    return box.clickedButton() is yes
+
+
+def confirm_quit(parent: QWidget | None, trial: str) -> bool:
+    """Ask before quitting while `trial` runs (it is aborted, then the file closed)."""
+    return _confirm(parent, QMessageBox.Icon.Warning, "Quit during a trial",
+                    f"{trial} is running. Quit anyway?\n\nThe trial is aborted (reason: the experimenter "
+                    "quit), its recording is kept, and the session file is closed.",
+                    "Abort trial and quit", QMessageBox.ButtonRole.DestructiveRole, cancel_default=False)
 
 
 def confirm_quit_idle(parent: QWidget | None, left: list[str]) -> bool:
     """Ask before quitting between trials while some are not completed (the file can be resumed)."""
     names = ", ".join(left[:4]) + (" …" if len(left) > 4 else "")
     n = len(left)
-    box = QMessageBox(QMessageBox.Icon.Question, "Quit the session",
-                      f"{n} trial{'' if n == 1 else 's'} not completed yet ({names}).\n\nQuit anyway? The "
-                      "session file is closed; `teleop gui --resume FILE` continues it later.",
-                      QMessageBox.StandardButton.Cancel, parent)
-    quit_button = box.addButton("Quit", QMessageBox.ButtonRole.DestructiveRole)
-    box.setDefaultButton(QMessageBox.StandardButton.Cancel)
-    with EscapeFilter.during(box.reject):
-        box.exec()
-    _back_to(parent)
-    return box.clickedButton() is quit_button
+    return _confirm(parent, QMessageBox.Icon.Question, "Quit the session",
+                    f"{n} trial{'' if n == 1 else 's'} not completed yet ({names}).\n\nQuit anyway? The "
+                    "session file is closed; `teleop gui --resume FILE` continues it later.",
+                    "Quit", QMessageBox.ButtonRole.DestructiveRole)
 
 
 def confirm_rearm(parent: QWidget | None, why: str) -> bool:
     """After an E-STOP: re-arm only on an explicit click (Cancel is the default button)."""
-    box = QMessageBox(QMessageBox.Icon.Warning, "Re-arm after the E-STOP",
-                      f"The E-STOP holds ({why}).\n\nIs the participant safe and the rig clear? Re-arming "
-                      "lets Space start the next trial (after its countdown).",
-                      QMessageBox.StandardButton.Cancel, parent)
-    rearm = box.addButton("Re-arm", QMessageBox.ButtonRole.AcceptRole)
-    box.setDefaultButton(QMessageBox.StandardButton.Cancel)
-    with EscapeFilter.during(box.reject):
-        box.exec()
-    _back_to(parent)
-    return box.clickedButton() is rearm
+    return _confirm(parent, QMessageBox.Icon.Warning, "Re-arm after the E-STOP",
+                    f"The E-STOP holds ({why}).\n\nIs the participant safe and the rig clear? Re-arming "
+                    "lets Space start the next trial (after its countdown).",
+                    "Re-arm", QMessageBox.ButtonRole.AcceptRole)
 
 
 def _back_to(parent: QWidget | None) -> None:
