@@ -15,16 +15,27 @@ from collections.abc import Callable
 from app.devices.rig import Calibration
 
 
-def sensor_si_function(cal: Calibration) -> Callable:
-    """`cal.sensor_si` bound: (wrist deg, digit deg ×3, digit N·m ×3, drum deg ×3) from counts and volts."""
+def _sensor_constants(cal: Calibration) -> tuple[float, ...]:
+    """The sensor calibration as 20 floats: wrist deg/count (signed) and offset, the digits' three and
+    three, the drums' three and three, the gauges' N·m/V ×3 and zero offsets (V) ×3."""
     w, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2) = (cal.wrist_encoder, cal.digit_encoders, cal.drum_encoders,
                                                    cal.strain_gauges)
-    ws, wo = w.sign * w.deg_per_count, w.offset_deg
-    ds0, ds1, ds2 = (e.sign * e.deg_per_count for e in (d0, d1, d2))
-    do0, do1, do2 = d0.offset_deg, d1.offset_deg, d2.offset_deg
-    ms0, ms1, ms2 = (e.sign * e.deg_per_count for e in (m0, m1, m2))
-    mo0, mo1, mo2 = m0.offset_deg, m1.offset_deg, m2.offset_deg
-    gk0, gk1, gk2, go0, go1, go2 = g0.nm_per_v, g1.nm_per_v, g2.nm_per_v, g0.offset_v, g1.offset_v, g2.offset_v
+    return (w.sign * w.deg_per_count, w.offset_deg,
+            *(e.sign * e.deg_per_count for e in (d0, d1, d2)), d0.offset_deg, d1.offset_deg, d2.offset_deg,
+            *(e.sign * e.deg_per_count for e in (m0, m1, m2)), m0.offset_deg, m1.offset_deg, m2.offset_deg,
+            g0.nm_per_v, g1.nm_per_v, g2.nm_per_v, g0.offset_v, g1.offset_v, g2.offset_v)
+
+
+def _command_constants(cal: Calibration) -> tuple[float, ...]:
+    """The command calibration as 8 floats: wrist amplifier gain and offset, drum drive gains ×3, offsets ×3."""
+    a, (o0, o1, o2) = cal.wrist_amplifier, cal.drum_drives
+    return a.gain, a.offset_v, o0.gain, o1.gain, o2.gain, o0.offset_v, o1.offset_v, o2.offset_v
+
+
+def sensor_si_function(cal: Calibration) -> Callable:
+    """`cal.sensor_si` bound: (wrist deg, digit deg ×3, digit N·m ×3, drum deg ×3) from counts and volts."""
+    (ws, wo, ds0, ds1, ds2, do0, do1, do2, ms0, ms1, ms2, mo0, mo1, mo2,
+     gk0, gk1, gk2, go0, go1, go2) = _sensor_constants(cal)
 
     def si(wc: int, dc0: int, dc1: int, dc2: int, mc0: int, mc1: int, mc2: int, gv0: float, gv1: float,
            gv2: float) -> tuple[float, tuple, tuple, tuple]:
@@ -37,8 +48,8 @@ def sensor_si_function(cal: Calibration) -> Callable:
 
 def command_raw_function(cal: Calibration) -> Callable:
     """`cal.command_raw` bound: (wrist amplifier V, drum drive V ×3), clipped to ±output_range_v."""
-    r, a, (o0, o1, o2) = cal.output_range_v, cal.wrist_amplifier, cal.drum_drives
-    ag, ao, k0, k1, k2, b0, b1, b2 = a.gain, a.offset_v, o0.gain, o1.gain, o2.gain, o0.offset_v, o1.offset_v, o2.offset_v
+    r = cal.output_range_v
+    ag, ao, k0, k1, k2, b0, b1, b2 = _command_constants(cal)
     lo = -r
 
     def raw(wrist_nm: float, drum_deg: tuple[float, float, float]) -> tuple[float, tuple[float, float, float]]:
@@ -52,8 +63,7 @@ def command_raw_function(cal: Calibration) -> Callable:
 
 def command_si_function(cal: Calibration) -> Callable:
     """`cal.command_si` bound (the target emulator's side): (wrist N·m, drum deg ×3) from volts."""
-    a, (o0, o1, o2) = cal.wrist_amplifier, cal.drum_drives
-    ag, ao, k0, k1, k2, b0, b1, b2 = a.gain, a.offset_v, o0.gain, o1.gain, o2.gain, o0.offset_v, o1.offset_v, o2.offset_v
+    ag, ao, k0, k1, k2, b0, b1, b2 = _command_constants(cal)
 
     def si(wrist_v: float, drum_v: tuple) -> tuple[float, tuple[float, float, float]]:
         return (wrist_v - ao) / ag, ((drum_v[0] - b0) / k0, (drum_v[1] - b1) / k1, (drum_v[2] - b2) / k2)
@@ -64,14 +74,8 @@ def command_si_function(cal: Calibration) -> Callable:
 def sensor_raw_function(cal: Calibration) -> Callable:
     """`cal.sensor_raw` bound (the target emulator's side; the same arithmetic as `Encoder.raw` and
     `Gauge.raw`, so the same counts and volts to the bit)."""
-    w, (d0, d1, d2), (m0, m1, m2), (g0, g1, g2) = (cal.wrist_encoder, cal.digit_encoders, cal.drum_encoders,
-                                                   cal.strain_gauges)
-    ws, wo = w.sign * w.deg_per_count, w.offset_deg
-    ds0, ds1, ds2 = (e.sign * e.deg_per_count for e in (d0, d1, d2))
-    do0, do1, do2 = d0.offset_deg, d1.offset_deg, d2.offset_deg
-    ms0, ms1, ms2 = (e.sign * e.deg_per_count for e in (m0, m1, m2))
-    mo0, mo1, mo2 = m0.offset_deg, m1.offset_deg, m2.offset_deg
-    gk0, gk1, gk2, go0, go1, go2 = g0.nm_per_v, g1.nm_per_v, g2.nm_per_v, g0.offset_v, g1.offset_v, g2.offset_v
+    (ws, wo, ds0, ds1, ds2, do0, do1, do2, ms0, ms1, ms2, mo0, mo1, mo2,
+     gk0, gk1, gk2, go0, go1, go2) = _sensor_constants(cal)
     floor = math.floor
 
     def raw(wrist_deg: float, digit_deg: tuple, torque_nm: tuple, drum_deg: tuple):  # noqa: ANN202
