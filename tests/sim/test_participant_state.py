@@ -122,10 +122,10 @@ def test_an_aborted_session_still_writes_what_was_learned(tmp_path) -> None:  # 
     """Ctrl+C in the middle of a paced trial: the run ramps out (exit 130) and the state file keeps
     the walking practice done before the stop."""
     import os
+    import re
     import signal
     import subprocess
     import sys
-    import time
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2]
@@ -134,13 +134,17 @@ def test_an_aborted_session_still_writes_what_was_learned(tmp_path) -> None:  # 
     state = tmp_path / "p3.json"
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "app", "run", str(proto), "--participant", "P3", "--seed", "3", "--out", str(out),
-                             "--speed", "realtime", "--quiet", "--participant-state", str(state)],
+                             "--speed", "realtime", "--participant-state", str(state)],
                             cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env={**os.environ, "PYTHONPATH": str(root)})
-    deadline = time.monotonic() + 60.0
-    while not list(out.glob("*.h5")) and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.05)  # polling for the session file (the trial has started), not a wait for a result
-    assert list(out.glob("*.h5")), "the session never started"
+    # the run's own first progress line says the trial is under way (the session file alone appears
+    # during set-up, before Ctrl+C is handled: a SIGINT then was a race the test lost under load)
+    seen = []
+    for line in proc.stderr:
+        seen.append(line)
+        if re.search(r"\]\s+\d+/\d+ s\s+session", line):
+            break
+    assert proc.poll() is None, "the session never started: " + "".join(seen)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
