@@ -61,6 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--only", default=None, metavar="BLOCK[/TRIAL]", help="run only this block or trial")
     r.add_argument("--resume", default=None, metavar="FILE", help="continue this session file")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--no-compact", action="store_true",
+                   help="keep the file in its 1-s chunks at the end (default: a paced run's file is rewritten "
+                        "in 16-s chunks once closed, ~13 %% smaller, every value checked; docs/recording_format.md)")
     r.add_argument("--info", action="append", default=[], metavar="KEY=VALUE",
                    help="a session field the protocol declares under session_info: (repeatable, e.g. "
                         "--info experimenter=JW --info session_number=2)")
@@ -100,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--info", action="append", default=[], metavar="KEY=VALUE",
                    help="a session field the protocol declares under session_info: (repeatable); the start "
                         "dialog asks for them when it opens")
+    g.add_argument("--no-compact", action="store_true",
+                   help="keep the session file in its 1-s chunks when the session ends (default: rewritten in "
+                        "16-s chunks once closed, ~13 %% smaller, every value checked)")
     g.add_argument("--control", choices=("auto", "process", "inprocess"), default="auto",
                    help="where the 1 kHz loop runs: its own process (default) or a thread (debugging)")
     _add_fit_args(g)

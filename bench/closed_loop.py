@@ -78,25 +78,28 @@ def main() -> int:
         step(s.t_s, s)
     ctrl_wall = time.process_time() - t1
 
-    # closed loop with the HDF5 recorder
-    rec_wall = rec_loop = float("nan")
+    # closed loop with the HDF5 recorder, configured as `teleop run` configures it (app/runtime/headless.py)
+    recorded = {}
     try:
         from app import __version__
         from app.recording.recorder import SessionMeta, SessionRecorder
         from app.recording.sink import RecorderSink, sensor_packings
         from app.runtime.session import now_iso
 
-        with tempfile.TemporaryDirectory() as tmp:
-            meta = SessionMeta(participant="bench", protocol_name="bench", protocol_path="-", protocol_yaml="",
-                               software_version=__version__, start_time=now_iso(), backend="sim", seed=1,
-                               fit_toe_offset_deg=0.0, fit_height_m=fit.height_m, wrist_side="right",
-                               realtime_priority="virtual")
-            rec = SessionRecorder.create(tmp, meta, threads=1)  # as `teleop run` in real time
-            packings = sensor_packings(SimBackend(seed=1, device=spec.device))
-            t2, l2 = time.process_time(), time.thread_time()
-            simulate(spec, seed=1, sink=RecorderSink(rec, packings=packings))
-            rec.close()
-            rec_wall, rec_loop = time.process_time() - t2, time.thread_time() - l2
+        configs = {"paced (real time)": {"threads": 0},  # 1000-row blocks and chunks, fsync: a crash loses <= 1 s
+                   "--speed max": {"threads": 2, "min_block_rows": 16000, "max_block_rows": 16000, "fsync": False}}
+        for label, options in configs.items():
+            with tempfile.TemporaryDirectory() as tmp:
+                meta = SessionMeta(participant="bench", protocol_name="bench", protocol_path="-", protocol_yaml="",
+                                   software_version=__version__, start_time=now_iso(), backend="sim", seed=1,
+                                   fit_toe_offset_deg=0.0, fit_height_m=fit.height_m, wrist_side="right",
+                                   realtime_priority="virtual")
+                rec = SessionRecorder.create(tmp, meta, **options)
+                packings = sensor_packings(SimBackend(seed=1, device=spec.device))
+                t2, l2 = time.process_time(), time.thread_time()
+                simulate(spec, seed=1, sink=RecorderSink(rec, packings=packings))
+                rec.close()
+                recorded[label] = (time.process_time() - t2, time.thread_time() - l2)
     except ImportError as err:  # recorder not available
         print(f"(recording not timed: {err})")
 
@@ -106,9 +109,10 @@ def main() -> int:
     print(f"simulated trial: {args.mode} walking, {ticks} ticks ({ticks / 1000:.0f} s)")
     print(f"controller alone:            {1e6 * ctrl_wall / len(samples):6.2f} us/tick")
     print(f"closed loop:                 {1e6 * wall / ticks:6.2f} us/tick  ({wall:.2f} s wall)")
-    print(f"closed loop + HDF5 recorder: {1e6 * rec_wall / ticks:6.2f} us/tick  ({rec_wall:.2f} s wall, "
-          f"{ticks / 1000 / rec_wall:.0f}x real time; all threads)")
-    print(f"  of which the loop's own thread: {1e6 * rec_loop / ticks:6.2f} us/tick (compression in the recorder's pool)")
+    for label, (rec_cpu, rec_loop) in recorded.items():
+        print(f"closed loop + HDF5 recorder, {label}: {1e6 * rec_cpu / ticks:6.2f} us/tick all threads "
+              f"(+{1e6 * (rec_cpu - wall) / ticks:.2f}), {1e6 * rec_loop / ticks:6.2f} in the loop's thread "
+              f"(+{1e6 * (rec_loop - wall) / ticks:.2f}); {ticks / 1000 / rec_cpu:.0f}x real time")
     print(f"closed_loop_realtime_factor: {ticks / 1000 / wall:.1f}")
     return 0
 

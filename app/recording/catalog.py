@@ -11,6 +11,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from app.recording.compact import is_temp
 from app.recording.reader import SessionFileError, read_session
 
 
@@ -31,7 +32,7 @@ def sessions_of(folder: str | os.PathLike[str], participant: str, protocol_name:
     skip = Path(exclude).resolve() if exclude else None
     found = []
     for f in sorted(p.glob("*.h5")):
-        if skip is not None and f.resolve() == skip:
+        if (skip is not None and f.resolve() == skip) or is_temp(f):  # a compaction's copy is no session
             continue
         try:
             info = read_session(f)

@@ -24,6 +24,8 @@ import numpy as np
 MISSING_COUNT = np.iinfo(np.int32).min
 """The stored count of a NaN value."""
 _LIMIT = float(np.iinfo(np.int32).max)
+_NAN_BITS = np.array(np.nan).view(np.int64)
+"""The bits of the NaN `unpack` returns for the missing count."""
 EXACT_SUFFIX = ".exact"
 """`<column>.exact`: the float64 values of the chunks that counts could not hold exactly."""
 
@@ -75,18 +77,32 @@ class Packing:
 
     def pack_chunks(self, values: np.ndarray, chunk_rows: int) -> tuple[np.ndarray, np.ndarray]:
         """(int32 counts, per chunk of `chunk_rows` rows whether `unpack` gives its values back bit for
-        bit: sign and NaN payload included). `len(values)` is a whole number of chunks."""
-        v = np.asarray(values, dtype=np.float64)
+        bit: sign and NaN payload included). `len(values)` is a whole number of chunks.
+
+        The check is the round trip itself: the counts unpacked with `unpack`'s own operations, compared
+        bit for bit with `values` (a NaN comes back as numpy's NaN; a value off the grid, out of the
+        int32 range or infinite comes back different). In place where it can: ~3× fewer passes."""
+        v = np.ascontiguousarray(values, dtype=np.float64)
+        bits = v.view(np.int64)
         nan = np.isnan(v)
-        x = v - self.add_offset
+        x = v - self.add_offset if self.add_offset else v
         x = x / self.scale_factor if self.scale_factor else x * self.counts_per_unit
-        x = np.where(nan, 0.0, np.rint(x))
-        in_range = np.abs(x) <= _LIMIT - 1
-        counts = np.clip(x, -_LIMIT + 1, _LIMIT - 1).astype(np.int32)
+        np.rint(x, out=x)
+        np.copyto(x, 0.0, where=nan)
+        np.clip(x, -_LIMIT + 1, _LIMIT - 1, out=x)
+        counts = x.astype(np.int32)
         counts[nan] = MISSING_COUNT
-        same = self.unpack(counts).view(np.int64) == v.view(np.int64)
-        ok = (same & in_range).reshape(len(v) // chunk_rows, chunk_rows * int(np.prod(v.shape[1:])))
-        return counts, ok.all(axis=1)
+        back = counts.astype(np.float64)  # unpack's operations, in its order
+        if self.scale_factor:
+            back *= self.scale_factor
+        else:
+            back /= self.counts_per_unit
+        if self.add_offset:
+            back += self.add_offset
+        same = back.view(np.int64) == bits
+        same |= nan & (bits == _NAN_BITS)
+        n_chunks = len(v) // chunk_rows
+        return counts, same.reshape(n_chunks, same.size // n_chunks if n_chunks else 0).all(axis=1)
 
     def unpack(self, counts: np.ndarray) -> np.ndarray:
         """The float64 values of `counts` (the count `MISSING_COUNT` is NaN)."""

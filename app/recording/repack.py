@@ -21,7 +21,7 @@ import h5py
 import numpy as np
 
 from app.recording import deflate
-from app.recording.h5layout import GZIP_LEVEL
+from app.recording.h5layout import GZIP_LEVEL, create_file
 from app.recording.packing import EXACT_SUFFIX
 from app.recording.reader import SessionFileError, read_column, read_session
 from app.recording.records import EVENTS_DATASET, TRIALS_GROUP
@@ -64,14 +64,21 @@ def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def repack(path: str | os.PathLike[str], out: str | os.PathLike[str] | None = None,
-           chunk_rows: int = REPACK_CHUNK_ROWS, progress=None) -> Path:  # noqa: ANN001
-    """Write the copy (default `<stem>.repacked.h5` beside the file) and return its path."""
+           chunk_rows: int = REPACK_CHUNK_ROWS, progress=None,  # noqa: ANN001
+           attrs: dict[str, object] | None = None, allow_writer: str = "", resumable: bool = False) -> Path:
+    """Write the copy (default `<stem>.repacked.h5` beside the file) and return its path.
+
+    `resumable`: the copy is created as the recorder creates its files (`h5layout.create_file`: its
+    chunk-index nodes of 512 entries, so trials recorded into it by a resume never split one), else
+    with HDF5's default nodes (64 entries: ~20 KB less per dataset; a copy to share). `progress(line)` is
+    called after each trial (it may raise to stop: the partial copy is removed); `attrs`: more root
+    attributes of the copy; `allow_writer`: a live `writer` that is no refusal (compact.py's own mark)."""
     src_path = Path(path)
     try:
         info = read_session(src_path)
     except SessionFileError as err:
         raise RepackError(str(err)) from None
-    if info.writer_alive:
+    if info.writer_alive and str(info.attrs.get("writer", "")) != allow_writer:
         raise RepackError(f"{src_path}: still being recorded; repack it once the session has ended")
     if chunk_rows < 1000:
         raise RepackError(f"--chunk-rows {chunk_rows}: use 1000 or more (longer chunks compress better)")
@@ -80,12 +87,14 @@ def repack(path: str | os.PathLike[str], out: str | os.PathLike[str] | None = No
         raise RepackError(f"{target}: exists; remove it or choose another --out")
     compress = deflate.encoder(GZIP_LEVEL)
     try:
-        with h5py.File(src_path, "r", locking=False) as f, h5py.File(target, "w-", libver="earliest") as g:
+        with h5py.File(src_path, "r", locking=False) as f, _new_file(target, resumable) as g:
             for key, value in f.attrs.items():
                 g.attrs[key] = value
             g.attrs["writer"] = ""
             g.attrs["repacked_from"] = src_path.name
             g.attrs["repacked_chunk_rows"] = chunk_rows
+            for key, value in (attrs or {}).items():
+                g.attrs[key] = value
             dst_trials = g.create_group(TRIALS_GROUP)
             names = sorted(f[TRIALS_GROUP])
             for i, gname in enumerate(names):
@@ -99,10 +108,16 @@ def repack(path: str | os.PathLike[str], out: str | os.PathLike[str] | None = No
     return target
 
 
+def _new_file(target: Path, resumable: bool) -> h5py.File:
+    return create_file(target) if resumable else h5py.File(target, "w-", libver="earliest")
+
+
 def _copy_trial(src: h5py.Group, dst: h5py.Group, chunk_rows: int, compress) -> None:  # noqa: ANN001
     for key, value in src.attrs.items():
         dst.attrs[key] = value
     n = int(src.attrs.get("n_rows", 0))
+    if "chunk_rows" in src.attrs:  # the copy's rows per chunk of its 1 kHz datasets
+        dst.attrs["chunk_rows"] = max(1, min(chunk_rows, n))
     seen: dict[int, str] = {}
     for name in sorted(src):
         obj = src[name]

@@ -14,7 +14,7 @@ import h5py
 import numpy as np
 
 from app.recording import diskspace
-from app.recording.deflate import chunk_bytes
+from app.recording.block_chunks import BlockChunks, Chunk
 from app.recording.diskspace import is_enospc
 from app.recording.h5layout import EVENT_DTYPE, SEVERITY, RecorderError
 from app.recording.packing import EXACT_SUFFIX, Packing
@@ -39,18 +39,14 @@ _ROW = struct.Struct(f"<{ROW_LEN}d")
 and reading the bytes as one array is ~2× cheaper than `np.fromiter` over the chained rows."""
 
 
-def _encode(values: np.ndarray, shuffle: bool, compress: Callable[[bytes | memoryview], bytes]) -> bytes | None:
-    """One chunk as HDF5's filter pipeline (shuffle, then deflate) would store it; None when it holds
-    only the fill value (NaN for floats, 0 for flags and counts): such a chunk is not written.
-    `compress`: deflate.encoder(level) (`bytes` for no compression)."""
-    if np.isnan(values).all() if values.dtype.kind == "f" else not values.any():
-        return None
-    return chunk_bytes(values, shuffle, compress)
+def _compress(raw: np.ndarray | None, compress: Callable[[bytes | memoryview], bytes]) -> bytes | None:
+    """A chunk's shuffled bytes (block_chunks.py) as its filter pipeline stores them; None stays None
+    (a chunk holding only the fill value is not written). No HDF5 call: the pool may run it."""
+    return None if raw is None else compress(memoryview(raw).cast("B"))
 
 
-_Job = tuple[h5py.h5d.DatasetID, int, int, np.ndarray, bool]
-"""(dataset, first row, width, chunk values, whether it is a `.exact` chunk)."""
 _Encoded = list[tuple[h5py.h5d.DatasetID, int, int, "bytes | None", bool]]
+"""(dataset, first row, width, the chunk as stored or None for a fill-only chunk, whether it is `.exact`)."""
 
 
 class _Column:
@@ -90,6 +86,7 @@ class TrialWriter:
         links = links or {}
         self._columns = [_Column(col.name, group, COLUMN_OFFSETS[col.name], col.width, col.kind == "bool")
                          for col in COLUMNS if col.name not in links]
+        self._cutter = BlockChunks(self._columns, rec.chunk_rows, shuffle=rec.gzip_level > 0)
         self._links = [(name, COLUMN_OFFSETS[name], COLUMN_OFFSETS[source]) for name, source in links.items()]
         """(column, its row index, the row index of the column it is a hard link to): checked per block."""
         self._events_ds = group[EVENTS_DATASET]
@@ -203,40 +200,21 @@ class TrialWriter:
             )
         return block
 
-    def _chunks(self, block: np.ndarray, n0: int) -> list[_Job]:
-        """(dataset, first row, width, chunk values padded to whole chunks) of every chunk of the block;
+    def _chunks(self, block: np.ndarray, n0: int) -> list[Chunk]:
+        """Every chunk of the block, shuffled (block_chunks.py; the last one padded with fill values):
         a packed column's chunk is its counts, plus its float64 values in `.exact` when the counts do
-        not give them back bit for bit (packing.py)."""
-        c = self.rec.chunk_rows
-        n = block.shape[0]
-        pad = -n % c
+        not give them back bit for bit (packing.py). A row breaking a hard link is refused first."""
         for name, at, source in self._links:
             if not np.array_equal(block[:, at], block[:, source], equal_nan=True):
                 raise RecorderError(f"trial {self.attrs.key}: {name} is recorded as a link to {ROW_FIELDS[source]} "
                                     f"but a row holds a different value; record it without the link")
-        jobs = []
-        for col in self._columns:
-            values = block[:, col.lo] if col.width == 1 else block[:, col.lo : col.hi]
-            values = (values != 0.0).astype(np.uint8) if col.flag else np.ascontiguousarray(values)
-            if pad:
-                tail = np.full((pad, *values.shape[1:]), col.fill, dtype=values.dtype)
-                values = np.concatenate([values, tail])
-            if col.packing is not None:  # the whole block at once, exactness per chunk
-                counts, exact = col.packing.pack_chunks(values, c)
-                for k, i in enumerate(range(0, n + pad, c)):
-                    jobs.append((col.dsid, n0 + i, col.width, counts[i : i + c], False))
-                    if not exact[k]:
-                        jobs.append((col.exact_dsid, n0 + i, col.width, values[i : i + c], True))  # type: ignore[arg-type]
-            else:
-                jobs += [(col.dsid, n0 + i, col.width, values[i : i + c], False) for i in range(0, n + pad, c)]
-        return jobs
+        return self._cutter.chunks(block, n0)
 
     def _encode_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> _Encoded:
-        """Rows n0… as their chunks, compressed: (dataset, first row, width, bytes or None for a
-        fill-only chunk, whether it is a `.exact` chunk). No HDF5 call: the pool may run it."""
-        compress, shuffle = self.rec.compress, self.rec.gzip_level > 0
-        return [(dsid, row0, width, _encode(values, shuffle, compress), exact)
-                for dsid, row0, width, values, exact in self._chunks(self._block(rows), n0)]
+        """Rows n0… as their chunks, compressed. No HDF5 call: the pool may run it."""
+        compress = self.rec.compress
+        return [(dsid, row0, width, _compress(raw, compress), exact)  # type: ignore[misc]
+                for dsid, row0, width, raw, exact in self._chunks(self._block(rows), n0)]
 
     def _write_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> None:
         """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once. The
@@ -246,10 +224,10 @@ class TrialWriter:
         parts = [f.result() for f in self._ahead[:ready]]  # a bad row raises here, before any write
         rest = [rows[i : min(i + c, n)] for i in range(ready * c, n, c)]
         if rec._pool is not None and rest:  # the pool compresses the chunks of every column in parallel
-            compress, shuffle = rec.compress, rec.gzip_level > 0
+            compress = rec.compress
             jobs = [j for k, part in enumerate(rest) for j in self._chunks(self._block(part), n0 + (ready + k) * c)]
-            data = rec._pool.map(lambda job: _encode(job[3], shuffle, compress), jobs)
-            parts.append([(d, r, w, b, x) for (d, r, w, _, x), b in zip(jobs, data, strict=True)])
+            data = rec._pool.map(lambda job: _compress(job[3], compress), jobs)
+            parts.append([(d, r, w, b, x) for (d, r, w, _, x), b in zip(jobs, data, strict=True)])  # type: ignore[misc]
         else:
             parts += [self._encode_rows(part, n0 + (ready + k) * c) for k, part in enumerate(rest)]
         del self._ahead[:ready]

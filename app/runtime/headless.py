@@ -115,11 +115,12 @@ def prepare(args: argparse.Namespace):
     # process), so the as-fast-as-possible dry runs skip it
     fsync = args.speed != "max"
     # as fast as possible (virtual clock): 16000-row chunks (fewer, better compressed; a crash loses at
-    # most a block, as before) deflated by two pool threads at each block (the deflate releases the GIL;
-    # bench/recorder.py: 2.2 us/tick of CPU, all threads, vs 2.2-4.2 in the loop's thread alone); paced
-    # runs keep 1000-row chunks (one a second), each converted and compressed by a pool thread as soon as
-    # it fills, so no tick waits for a block's encoding (trial_writer.py)
-    options = {"fsync": fsync, "threads": 1}  # chunks converted and compressed off the loop's thread
+    # most a block, as before) deflated by two pool threads at each block (the deflate releases the GIL).
+    # Paced runs write a 1000-row block a second (a crash loses at most a second) and encode it in the
+    # loop's thread: at 1 kHz a block is due as its last chunk fills, so a pool would only move the
+    # encoding (the loop waits for it either way) and add the threads' hand-offs (bench/closed_loop.py);
+    # the file is compacted into 16000-row chunks once closed (app/recording/compact.py)
+    options = {"fsync": fsync, "threads": 0}
     if args.speed == "max":
         options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
     if getattr(args, "recorder_threads", None) is not None:  # a caller that parallelises itself (the cohort)
@@ -281,6 +282,7 @@ def _run(args: argparse.Namespace, stop: StopRequest, got_signal: list[str]) -> 
 
     wall0, cpu0 = time.monotonic(), time.process_time()
     failed = refused = ""
+    closed_cleanly = False
     try:
         try:
             result = run_session(plan, indices, backend, fit, sink, clock, stop, participant, args.backend, seed)
@@ -290,10 +292,16 @@ def _run(args: argparse.Namespace, stop: StopRequest, got_signal: list[str]) -> 
             refused = str(err)
         try:
             recorder.close()
+            closed_cleanly = True
         except RecorderError as err:
             failed = failed or str(err)
     finally:
         recorder.close()  # a no-op once closed
+        if closed_cleanly and not (failed or recorder.disk_full or getattr(args, "no_compact", False)):
+            from app.runtime.compaction import compact_at_close
+
+            compact_at_close(recorder.path, "run", quiet=bool(args.quiet), log=log.line,
+                             stopped=lambda: got_signal[0] if got_signal else "")
         from app.runtime.participant_model import save_learned_state
 
         not_saved = save_learned_state(backend, getattr(args, "participant_state", None) or "", seed,

@@ -217,6 +217,10 @@ def gui_command(args: argparse.Namespace) -> int:
         print(f"teleop gui: no trial was started; the empty session file {runner.recorder.path} was removed",
               file=sys.stderr)
     else:
+        if not (getattr(args, "no_compact", False) or runner.recorder.disk_full or runner.recorder.broken):
+            from app.runtime.compaction import compact_at_close
+
+            compact_at_close(runner.recorder.path, "gui", stopped=lambda: got_signal[0] if got_signal else "")
         print(runner.recorder.path)
     if got_signal:
         return EXIT_SIGINT

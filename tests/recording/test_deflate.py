@@ -88,3 +88,47 @@ def test_packing_an_empty_column_is_exact() -> None:
     for empty in (np.array([]), np.zeros((0, 3))):
         counts, exact = q.pack(empty)
         assert counts.shape == empty.shape and exact
+
+
+@pytest.mark.parametrize("shuffle", [True, False])
+def test_block_chunks_are_the_bytes_hdf5s_own_filters_store(tmp_path: Path, shuffle: bool) -> None:
+    """The writer shuffles a whole block's columns in a few numpy operations (block_chunks.py): every
+    chunk's bytes must be what HDF5's own shuffle filter stores for that column (read back raw with
+    `read_direct_chunk` from datasets written the ordinary way), fill-only chunks included or not."""
+    from types import SimpleNamespace
+
+    from app.recording.block_chunks import BlockChunks
+    from app.recording.schema import COLUMNS
+
+    block = np.array(rows(2500))  # 2.5 chunks: the last one padded
+    block[:, COLUMN_OFFSETS["ankle_torque_nm"]] = np.nan  # a column of fill values only: no chunk written
+    block[1000:2000, COLUMN_OFFSETS["heel_strike"]] = 0.0  # a flag chunk of zeros only
+    packed = {"digit_torque_nm": PACKINGS["digit_torque_nm"], "wrist_angle_deg": PACKINGS["wrist_angle_deg"]}
+    cols = [SimpleNamespace(dsid=c.name, lo=COLUMN_OFFSETS[c.name], width=c.width, flag=c.kind == "bool",
+                            packing=packed.get(c.name), exact_dsid=c.name + ".exact") for c in COLUMNS]
+    got = {(d, r0): raw for d, r0, _, raw, _ in BlockChunks(cols, 1000, shuffle).chunks(block, 0)}
+    assert len(got) == 3 * len(cols)  # every column's three chunks (the packed ones are exact)
+    with h5py.File(tmp_path / "oracle.h5", "w") as f:
+        for col in cols:
+            v = block[:, col.lo : col.lo + col.width]
+            v = v[:, 0] if col.width == 1 else v
+            if col.flag:
+                v, fill = (v != 0).astype(np.uint8), 0
+            elif col.packing is not None:
+                v, fill = col.packing.pack(v)[0], 0
+            else:
+                fill = np.nan
+            d = f.create_dataset(col.dsid, shape=(3000, *v.shape[1:]), chunks=(1000, *v.shape[1:]), dtype=v.dtype,
+                                 fillvalue=fill, compression="gzip", shuffle=shuffle and v.dtype.itemsize > 1)
+            d[:2500] = v
+            # past the last row: NaN (a packed column's count of NaN), 0 for flags; written, so that
+            # HDF5 stores the padded chunk too
+            d[2500:] = col.packing.pack(np.full(1, np.nan))[0][0] if col.packing is not None else fill
+            for k in range(3):
+                raw = got[(col.dsid, 1000 * k)]
+                stored = zlib.decompress(d.id.read_direct_chunk((1000 * k,) + (0,) * (v.ndim - 1))[1])
+                is_fill = (np.isnan(d[1000 * k : 1000 * (k + 1)]).all() if col.packing is None and not col.flag
+                           else not d[1000 * k : 1000 * (k + 1)].any())
+                assert (raw is None) == bool(is_fill), (col.dsid, k)
+                if raw is not None:
+                    assert raw.tobytes() == stored, (col.dsid, k)
