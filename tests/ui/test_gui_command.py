@@ -35,9 +35,11 @@ def only_file(folder: Path) -> Path:
 def test_autostart_writes_the_same_session_file_as_teleop_run(tmp_path, qapp, capsys):
     gui_dir, run_dir = tmp_path / "gui", tmp_path / "run"
     assert gui_command(gui_args(out=str(gui_dir), speed=20.0)) == 0
+    err = capsys.readouterr().err
     assert run_command(run_args(out=str(run_dir))) == 0
     capsys.readouterr()
     a, b = only_file(gui_dir), only_file(run_dir)
+    assert f"teleop gui: {a.name}: compacted" in err
     with h5py.File(a, "r") as fa, h5py.File(b, "r") as fb:
         for name in ("format", "participant", "protocol_name", "protocol_yaml", "seed", "backend",
                      "fit_height_m", "wrist_side", "session_status"):
@@ -55,6 +57,10 @@ def test_autostart_writes_the_same_session_file_as_teleop_run(tmp_path, qapp, ca
                 assert x.shape == y.shape and np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), (name, ds)
             assert list(ga["events"]["kind"]) == list(gb["events"]["kind"])
     assert read_session(a).session_status == "completed"
+    with h5py.File(a, "r") as fa:  # recorded in 1-s chunks, compacted into 16-s chunks once closed
+        assert str(fa.attrs["compacted_by"]).startswith("teleop gui")
+        for g in fa["trials"].values():
+            assert g["time_s"].chunks == (min(16000, int(g.attrs["n_rows"])),)
 
 
 def test_a_failed_trial_ends_autostart_with_exit_3(tmp_path, qapp, monkeypatch, capsys):
