@@ -1,14 +1,18 @@
 """Benchmark: what the HDF5 recorder adds to the closed loop, and the file it writes.
 
-    python bench/recorder.py [--seconds 300] [--mode position|torque] [--repeat 2]
-                             [--config level=1,threads=0,chunk=1000 ...]
+    python bench/recorder.py [--seconds 300] [--mode position|torque] [--repeat 2] [--speed F]
+                             [--config level=1,threads=0,chunk=1000,fsync=0 ...]
 
 Runs the same simulated walking trial back to back without recording (rows built, then dropped) and
-with the recorder in each configuration (fsync off, as `teleop run --speed max`), alternating, and
+with the recorder in each configuration (fsync off unless `fsync=1`), alternating, and
 prints per configuration: µs/tick added — CPU of the loop's own thread (`time.thread_time`: what the
 1 kHz loop pays), CPU of all threads of this process (`time.process_time`: compression in the pool
 included) and wall time —, file size and its size scaled to a 5-minute trial. Timing lives here, never in tests.
-The first line says which hot path ran (`TELEOP_PURE_PYTHON=1` times the sources).
+The first line says which hot path ran (`TELEOP_PURE_PYTHON=1` times the sources). `--speed F` paces the
+loop at F × real time (`--speed 1`: as `teleop run --speed realtime`, the loop sleeping between its
+ticks; the CPU then includes the sleeps' wake-ups, the same with and without recording); without it
+the loop runs flat out, so the recorder's work and the loop's compete for the caches and (with a pool)
+the GIL all the time.
 """
 
 from __future__ import annotations
@@ -35,19 +39,22 @@ from app.runtime.memory import NullSink  # noqa: E402
 
 
 def parse_config(text: str) -> dict[str, int]:
-    cfg = {"level": 1, "threads": 0, "chunk": 1000}
+    cfg = {"level": 1, "threads": 0, "chunk": 1000, "fsync": 0}
     for part in filter(None, text.split(",")):
         key, _, value = part.partition("=")
         if key not in cfg:
-            raise SystemExit(f"--config: unknown key {key!r} (level, threads, chunk)")
+            raise SystemExit(f"--config: unknown key {key!r} (level, threads, chunk, fsync)")
         cfg[key] = int(value)
     return cfg
 
 
-def run(spec, sink) -> tuple[float, float, float, int]:
+def run(spec, sink, speed: float | None = None) -> tuple[float, float, float, int]:
     """(process CPU s, all threads; wall s; CPU s of the loop's own thread; ticks)."""
+    from app.runtime.clock import PacedClock
+
+    clock = PacedClock(speed) if speed else None
     c0, w0, l0 = time.process_time(), time.perf_counter(), time.thread_time()
-    _, res, _ = simulate(spec, seed=1, sink=sink)
+    _, res, _ = simulate(spec, seed=1, sink=sink, clock=clock)
     if isinstance(sink, RecorderSink):
         sink.recorder.close()
     return time.process_time() - c0, time.perf_counter() - w0, time.thread_time() - l0, res.n_ticks
@@ -58,6 +65,8 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=300.0, help="simulated seconds of the walking trial")
     ap.add_argument("--mode", choices=("position", "torque"), default="position")
     ap.add_argument("--repeat", type=int, default=2, help="alternating runs of each configuration")
+    ap.add_argument("--speed", type=float, default=None, metavar="F",
+                    help="pace the loop at F x real time (default: as fast as it goes)")
     ap.add_argument("--config", action="append", default=None,
                     help="recorder configuration, e.g. level=1,threads=0,chunk=1000 (repeatable)")
     args = ap.parse_args()
@@ -67,24 +76,25 @@ def main() -> int:
     import app.compiled
 
     print(f"hot path: {app.compiled.STATUS[1]}")
-    print(f"trial: {args.mode} walking, {args.seconds:.0f} s simulated, {args.repeat} alternating runs each")
+    pace = f"paced at {args.speed:g}x real time" if args.speed else "as fast as it goes"
+    print(f"trial: {args.mode} walking, {args.seconds:.0f} s simulated, {pace}, {args.repeat} alternating runs each")
     packings = sensor_packings(SimBackend(seed=1, device=spec.device))  # as `teleop run` stores them
     base_cpu, base_wall, base_loop = [], [], []
     results: dict[int, tuple[list[float], list[float], list[float], int]] = {
         i: ([], [], [], 0) for i in range(len(configs))}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeat):
-            cpu, wall, loop, ticks = run(spec, NullSink())
+            cpu, wall, loop, ticks = run(spec, NullSink(), args.speed)
             base_cpu.append(cpu / ticks)
             base_wall.append(wall / ticks)
             base_loop.append(loop / ticks)
             for i, cfg in enumerate(configs):
                 out = Path(tmp) / f"{i}-{r}"
                 rec = SessionRecorder.create(out, SessionMeta(participant="bench", protocol_name="bench"),
-                                             fsync=False, gzip_level=cfg["level"], threads=cfg["threads"],
+                                             fsync=bool(cfg["fsync"]), gzip_level=cfg["level"], threads=cfg["threads"],
                                              min_block_rows=cfg["chunk"],
                                              max_block_rows=max(16000, cfg["chunk"]))
-                cpu, wall, loop, ticks = run(spec, RecorderSink(rec, packings=packings))
+                cpu, wall, loop, ticks = run(spec, RecorderSink(rec, packings=packings), args.speed)
                 cpus, walls, loops, _ = results[i]
                 cpus.append(cpu / ticks)
                 walls.append(wall / ticks)

@@ -36,8 +36,9 @@ def walking_spec(mode: str = "position", haptics: bool = True, duration_s: float
 
 
 def simulate(spec: TrialSpec, seed: int = 0, fit: Fit | None = None, sim_params=None,
-             sink=None) -> tuple[MemorySink, TrialResult, object]:
-    """Run `spec` on a fresh simulated rig; returns (the sink with every row, the result, the backend)."""
+             sink=None, clock=None) -> tuple[MemorySink, TrialResult, object]:
+    """Run `spec` on a fresh simulated rig; returns (the sink with every row, the result, the backend).
+    `clock`: the trial loop's (default: virtual, as fast as it goes; a `PacedClock` paces it)."""
     from app.devices.factory import make_backend
 
     fit = fit or Fit()
@@ -45,7 +46,7 @@ def simulate(spec: TrialSpec, seed: int = 0, fit: Fit | None = None, sim_params=
     sink = sink or MemorySink()
     backend.open()
     try:
-        result = run_trial(0, spec, backend, fit, sink, VirtualClock(), StopRequest())
+        result = run_trial(0, spec, backend, fit, sink, clock or VirtualClock(), StopRequest())
     finally:
         backend.close()
     return sink, result, backend

@@ -111,17 +111,23 @@ def prepare(args: argparse.Namespace):
         backend.close()
         raise BadInput(str(err)) from None
     args.taught_by = taught_by
-    # fsync protects against power loss; a kill -9 is survived either way (the page cache outlives the
-    # process), so the as-fast-as-possible dry runs skip it
-    fsync = args.speed != "max"
+    # a rig's target paces the loop at 1 kHz whatever --speed says (its default, max, means "as fast as
+    # the simulated rig goes"): its session is recorded as a real-time one. fsync protects against power
+    # loss; a kill -9 is survived either way (the page cache outlives the process), so the
+    # as-fast-as-possible dry runs skip it
+    flat_out = args.speed == "max" and not hasattr(backend, "link_stats")
+    fsync = not flat_out
     # as fast as possible (virtual clock): 16000-row chunks (fewer, better compressed; a crash loses at
     # most a block, as before) deflated by two pool threads at each block (the deflate releases the GIL).
-    # Paced runs write a 1000-row block a second (a crash loses at most a second) and encode it in the
-    # loop's thread: at 1 kHz a block is due as its last chunk fills, so a pool would only move the
-    # encoding (the loop waits for it either way) and add the threads' hand-offs (bench/closed_loop.py);
-    # the file is compacted into 16000-row chunks once closed (app/recording/compact.py)
-    options = {"fsync": fsync, "threads": 0}
-    if args.speed == "max":
+    # Paced runs write 1000-row blocks (a crash loses at most a second of trial time). In real time (and
+    # on a rig) a block is due as its last chunk fills, so a pool would only move the encoding (the loop
+    # waits for it either way) and add the threads' hand-offs: encoded in the loop's thread. Faster than
+    # real time a block is due every 0.5 s of wall time, and one pool thread encodes each chunk as it
+    # fills while the loop goes on. The file is compacted into 16000-row chunks once closed
+    # (app/recording/compact.py).
+    faster = not flat_out and not hasattr(backend, "link_stats") and args.speed != "realtime" and float(args.speed) > 1
+    options = {"fsync": fsync, "threads": 1 if faster else 0}
+    if flat_out:
         options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
     if getattr(args, "recorder_threads", None) is not None:  # a caller that parallelises itself (the cohort)
         options["threads"] = int(args.recorder_threads)

@@ -316,3 +316,22 @@ def test_corrupt_duplicate_and_out_of_order_packets_are_counted_and_never_used(t
     assert seen[-1] == (12, 54.0)
     assert stats["link_packets_corrupt"] == 1 and stats["link_packets_duplicate"] == 1
     assert stats["link_packets_late"] >= 1  # seq 2 after 3: out of order
+
+
+def test_a_session_on_a_rig_is_recorded_as_a_real_time_one_whatever_speed_says(tmp_path, emulator):
+    """The target paces the loop at 1 kHz, so a rig's session gets the real-time recorder: blocks of a
+    second, fsync, no pool (a crash loses at most a second). Before, `teleop run --rig` with the default
+    `--speed max` recorded like a dry run: 16-s blocks, no fsync."""
+    from app.cli import build_parser
+    from app.runtime.headless import prepare
+
+    emu = emulator("--lockstep", "--seed", "3")
+    proto = write(tmp_path, "seated.yaml", seated(2.0))
+    args = build_parser().parse_args(["run", str(proto), "--rig", str(emu.rig), "--out", str(tmp_path / "out"),
+                                      "--participant", "HW"])
+    _, _, recorder, _, _, _, backend = prepare(args)
+    try:
+        assert (recorder.min_block_rows, recorder.fsync, recorder._pool) == (1000, True, None)
+    finally:
+        recorder.close()
+        backend.close()
