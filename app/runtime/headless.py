@@ -121,7 +121,8 @@ def prepare(args: argparse.Namespace):
     # most a block, as before) deflated by two pool threads at each block (the deflate releases the GIL).
     # Paced runs write 1000-row blocks (a crash loses at most a second of trial time). In real time (and
     # on a rig) a block is due as its last chunk fills, so a pool would only move the encoding (the loop
-    # waits for it either way) and add the threads' hand-offs: encoded in the loop's thread. Faster than
+    # waits for it either way; measured at 1x, the same CPU within the noise: bench/recorder.py --speed 1):
+    # encoded in the loop's thread, the configuration tests/recording/test_crash.py kills. Faster than
     # real time a block is due every 0.5 s of wall time, and one pool thread encodes each chunk as it
     # fills while the loop goes on. The file is compacted into 16000-row chunks once closed
     # (app/recording/compact.py).
