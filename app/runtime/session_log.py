@@ -22,19 +22,26 @@ from app.runtime.stream import (
 )
 
 
+def append_line(session_path: str | Path, text: str) -> None:
+    """One timestamped line at the end of the session's log after it was closed (the compaction at close)."""
+    SessionLog(session_path, announce=False).close(text)
+
+
 def log_path(session_path: str | Path) -> Path:
     """`<session>.log` beside the session file."""
     return Path(session_path).with_suffix(".log")
 
 
 class SessionLog:
-    def __init__(self, session_path: str | Path) -> None:
+    def __init__(self, session_path: str | Path, announce: bool = True) -> None:
+        """Opens `<session>.log` to append; `announce`: first a line naming the session file."""
         self.path = log_path(session_path)
         try:
             self._fh: TextIO | None = self.path.open("a", encoding="utf-8")
         except OSError:
             self._fh = None
-        self.line(f"session file {Path(session_path).name}")
+        if announce:
+            self.line(f"session file {Path(session_path).name}")
 
     def line(self, text: str) -> None:
         """One timestamped line, flushed."""

@@ -220,7 +220,11 @@ def gui_command(args: argparse.Namespace) -> int:
         if not (getattr(args, "no_compact", False) or runner.recorder.disk_full or runner.recorder.broken):
             from app.runtime.compaction import compact_at_close
 
-            compact_at_close(runner.recorder.path, "gui", stopped=lambda: got_signal[0] if got_signal else "")
+            from app.runtime.session_log import append_line
+
+            path = runner.recorder.path
+            compact_at_close(path, "gui", stopped=lambda: got_signal[0] if got_signal else "",
+                             log=lambda line: append_line(path, line))
         print(runner.recorder.path)
     if got_signal:
         return EXIT_SIGINT

@@ -31,6 +31,7 @@ import numpy as np
 from app.analysis.trial_check import TrialCheck, check_trial
 from app.recording.reader import SessionFileError, TrialInfo, read_session
 from app.recording.sink import RecorderSink
+from app.runtime.session_log import SessionLog
 from app.runtime.stream import Record, RowWriter, Subscriber, TrialStart, drop_row
 
 _STOP = object()
@@ -69,10 +70,14 @@ class Checked:
 
 
 class RecorderThread:
-    def __init__(self, sink: RecorderSink, also: list[Subscriber] | None = None) -> None:
+    def __init__(self, sink: RecorderSink, also: list[Subscriber] | None = None,
+                 log: SessionLog | None = None) -> None:
         self.sink = sink
         self.also = list(also or [])
         """Further subscribers fed the same records and rows after the file (the LSL outlets)."""
+        self.log = log
+        """The session log beside the file (`<session>.log`, as `teleop run` writes it): fed every record
+        after the file, and a line for each change of the skipped trials; it never stops the recording."""
         self.error: BaseException | None = None
         self.also_error: BaseException | None = None
         """What stopped a further subscriber (it is dropped; the file goes on)."""
@@ -139,10 +144,14 @@ class RecorderThread:
                 elif isinstance(item, _SessionAnnotation):
                     if not sink.recorder.closed:
                         sink.recorder.annotate_session(item.attrs)
+                    if self.log is not None and "skipped_json" in item.attrs:
+                        self.log.line(f"skipped trials (trial, reason): {item.attrs['skipped_json']}")
                 elif isinstance(item, _Check):
                     self._check(item)
                 else:
                     sink.record(item)
+                    if self.log is not None:
+                        self.log.record(item)
                     self._also_record(item)
                     if isinstance(item, TrialStart):
                         row = sink.rows_for(item) or drop_row

@@ -29,6 +29,7 @@ from app.runtime.control.api import Abort, ControlLink, Quit, StartTrial
 from app.runtime.control.latch import EStopLatch
 from app.runtime.control.rig_link import ArmingFailed, LinkStats, LinkStatus
 from app.runtime.session import now_iso
+from app.runtime.session_log import SessionLog
 from app.runtime.setup import ResolvedSession
 from app.runtime.stream import Record, SessionEnd, SessionStart, Subscriber, TrialEnd
 from app.ui.commands import ABORT_NO_REASON, RunnerCommands
@@ -84,8 +85,11 @@ class SessionRunner(QObject, RunnerCommands, TrialReview):
         sim = session.setup.backend == "sim"  # the same packed sensor columns as `teleop run` (format 3)
         packings = sim_packings(self.plan.trials[0].device if self.plan.trials else None) if sim else {}
         stamp = getattr(lsl, "local_clock", None)  # LSL's clock into the file, as `teleop run --lsl` stamps it
+        self.log = SessionLog(recorder.path)
+        """`<session>.log` beside the file, the lines `teleop run` writes (app/runtime/session_log.py)."""
         self.sink = RecorderThread(RecorderSink(recorder, self._trial_link_stats, packings=packings,
-                                                clock_stamp=stamp), also=[lsl] if lsl is not None else [])
+                                                clock_stamp=stamp), also=[lsl] if lsl is not None else [],
+                                   log=self.log)
         self._write_failed = False
         self.model = SessionModel(self.plan, session.recorded, session.start_index)
         self.live = LiveTrial()
@@ -384,7 +388,10 @@ class SessionRunner(QObject, RunnerCommands, TrialReview):
         finally:
             self.sink.close()
             self.recorder.close()
+            self.log.close(f"teleop gui: session file closed ({status})")
         if not self.session.resuming:  # opened and quit without a trial: no empty file left behind
             self.removed_empty = remove_if_empty(self.recorder.path)
+            if self.removed_empty:
+                self.log.path.unlink(missing_ok=True)  # the log of a session that recorded nothing
         self.exit_code = EXIT_OK if self.model.all_completed() else EXIT_TRIAL_FAILED
         self.finished.emit(self.exit_code)

@@ -75,6 +75,10 @@ def test_a_session_with_a_trial_keeps_its_file(open_gui, qtbot, tmp_path):
     assert "--resume" in seen["text"] and not r.removed_empty
     info = read_session(r.recorder.path)
     assert [(t.key, t.status) for t in info.trials] == [("seated/sine", "completed")]
+    log = r.recorder.path.with_suffix(".log").read_text().splitlines()  # the same log `teleop run` writes
+    assert "session start: participant" in log[1] and "trial 1 start: seated/sine" in log[2]
+    assert any("trial 1 end: seated/sine completed" in line for line in log)
+    assert "teleop gui: session file closed" in log[-1]
 
 
 def test_a_skip_reason_typed_before_quitting_is_kept_in_the_file(open_gui, qtbot, tmp_path):
@@ -91,6 +95,8 @@ def test_a_skip_reason_typed_before_quitting_is_kept_in_the_file(open_gui, qtbot
     with h5py.File(r.recorder.path, "r") as f:
         assert json.loads(f.attrs["skipped_json"]) == [{"trial": "seated/sine", "reason": "no chair"}]
         assert len(f["trials"]) == 0
+    log = r.recorder.path.with_suffix(".log").read_text()
+    assert 'skipped trials (trial, reason): [{"trial": "seated/sine", "reason": "no chair"}]' in log
 
 
 def test_a_resumed_session_quit_at_once_keeps_its_file(open_gui, qtbot, tmp_path, capsys):

@@ -40,6 +40,8 @@ def test_autostart_writes_the_same_session_file_as_teleop_run(tmp_path, qapp, ca
     capsys.readouterr()
     a, b = only_file(gui_dir), only_file(run_dir)
     assert f"teleop gui: {a.name}: compacted" in err
+    log = a.with_suffix(".log").read_text().splitlines()  # the session log, as `teleop run` writes it
+    assert "session end: completed" in log[-3] and "session file closed" in log[-2] and "compacted" in log[-1]
     with h5py.File(a, "r") as fa, h5py.File(b, "r") as fb:
         for name in ("format", "participant", "protocol_name", "protocol_yaml", "seed", "backend",
                      "fit_height_m", "wrist_side", "session_status"):
