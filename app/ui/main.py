@@ -219,7 +219,6 @@ def gui_command(args: argparse.Namespace) -> int:
     else:
         if not (getattr(args, "no_compact", False) or runner.recorder.disk_full or runner.recorder.broken):
             from app.runtime.compaction import compact_at_close
-
             from app.runtime.session_log import append_line
 
             path = runner.recorder.path
