@@ -3,7 +3,6 @@ two-phase commit (the reasoning is in app/recording/recorder.py and docs/recordi
 
 from __future__ import annotations
 
-import itertools
 import math
 import struct
 from collections.abc import Callable
@@ -35,8 +34,17 @@ def _append(d: h5py.Dataset, n0: int, values: np.ndarray) -> None:
 
 
 _ROW = struct.Struct(f"<{ROW_LEN}d")
-"""One row as the bytes of ROW_LEN little-endian float64 (bools as 0.0/1.0): packing the rows with it
-and reading the bytes as one array is ~2× cheaper than `np.fromiter` over the chained rows."""
+"""One row as the bytes of ROW_LEN little-endian float64 (bools as 0.0/1.0). Each row is packed as it
+is appended: the loop's tuple and its floats are freed at once, so the next tick reuses them from
+Python's free lists instead of a second's worth of them waiting for the block (measured flat out,
+`bench/recorder.py`'s loop: ~0.35 µs/tick less than keeping the tuples and packing at the block); the
+block is then one `join` of the packed rows, read as one array."""
+_pack = _ROW.pack
+
+
+def _time_of(packed: bytes) -> float:
+    """A packed row's `time_s` (its first value)."""
+    return float(struct.unpack_from("<d", packed)[0])
 
 
 def _compress(raw: np.ndarray | None, compress: Callable[[bytes | memoryview], bytes]) -> bytes | None:
@@ -90,7 +98,8 @@ class TrialWriter:
         self._links = [(name, COLUMN_OFFSETS[name], COLUMN_OFFSETS[source]) for name, source in links.items()]
         """(column, its row index, the row index of the column it is a hard link to): checked per block."""
         self._events_ds = group[EVENTS_DATASET]
-        self._rows: list[tuple[float | bool, ...]] = []
+        self._rows: list[bytes] = []
+        """The rows since the last commit, each packed (`_ROW`)."""
         self._ahead: list[Future[_Encoded]] = []
         """With a compression pool: the encoding of the buffer's first whole chunks, started as each filled
         (the pool converts and compresses them while the loop goes on; only `_write` touches the file)."""
@@ -106,9 +115,14 @@ class TrialWriter:
         the newest row's time, its detail the clock's reading."""
 
     def append(self, row: tuple[float | bool, ...]) -> None:
-        """One tick: a flat tuple of ROW_LEN floats/bools in the order of ROW_FIELDS."""
+        """One tick: a flat tuple of ROW_LEN floats/bools in the order of ROW_FIELDS. A row that is not
+        that raises RecorderError here, and nothing of it is kept."""
+        try:
+            packed = _pack(*row)
+        except (struct.error, TypeError):
+            raise self._bad_row(row) from None
         rows = self._rows
-        rows.append(row)
+        rows.append(packed)
         if len(rows) >= self._check_at:
             self._maybe_write()
 
@@ -127,8 +141,6 @@ class TrialWriter:
     def flush(self) -> None:
         """Write and commit the whole chunks buffered now (the rest waits for more rows or the end)."""
         self._check_active()
-        if self._rows:
-            self._block(self._rows)  # every buffered row checked now
         self._write(final=False)
 
     def end(self, status: str, reason: str = "", duration_s: float | None = None, late_ticks: int = 0) -> None:
@@ -139,7 +151,7 @@ class TrialWriter:
         if status not in TRIAL_STATUSES:
             raise RecorderError(f"trial status {status!r}: use one of {', '.join(TRIAL_STATUSES)}")
         if self._rows:
-            self._last_time_s = float(self._rows[-1][0])
+            self._last_time_s = _time_of(self._rows[-1])
         if duration_s is None or math.isnan(duration_s):
             duration_s = self._last_time_s
         self._pending.update({"status": str(status), "reason": str(reason), "duration_s": float(duration_s),
@@ -185,20 +197,16 @@ class TrialWriter:
             k = len(ahead)
             ahead.append(pool.submit(self._encode_rows, rows[k * c : (k + 1) * c], n0 + k * c))
 
-    def _block(self, rows: list[tuple[float | bool, ...]]) -> np.ndarray:
-        """The rows as a (ROW_LEN, n) array: one contiguous line per scalar."""
-        try:
-            block = np.frombuffer(b"".join(itertools.starmap(_ROW.pack, rows)), np.float64).reshape(len(rows), ROW_LEN)
-        except (struct.error, TypeError, ValueError):
-            block = np.empty(0)
-        if block.ndim != 2 or block.shape[1] != ROW_LEN:
-            bad = sorted(set(map(len, rows)) - {ROW_LEN})
-            got = f"got rows of length {bad}" if bad else "got a value that is not a number"
-            raise RecorderError(
-                f"trial {self.attrs.key}: rows must hold {ROW_LEN} values (numbers) in the order of "
-                f"app.recording.schema.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); {got}"
-            )
-        return block
+    def _block(self, rows: list[bytes]) -> np.ndarray:
+        """The packed rows as one (n, ROW_LEN) float64 array."""
+        return np.frombuffer(b"".join(rows), np.float64).reshape(len(rows), ROW_LEN)
+
+    def _bad_row(self, row: object) -> RecorderError:
+        n = len(row) if isinstance(row, tuple | list) else None
+        got = f"got rows of length [{n}]" if n is not None and n != ROW_LEN else "got a value that is not a number"
+        return RecorderError(
+            f"trial {self.attrs.key}: rows must hold {ROW_LEN} values (numbers) in the order of "
+            f"app.recording.schema.ROW_FIELDS ({ROW_FIELDS[0]} … {ROW_FIELDS[-1]}); {got}")
 
     def _chunks(self, block: np.ndarray, n0: int) -> list[Chunk]:
         """Every chunk of the block, shuffled (block_chunks.py; the last one padded with fill values):
@@ -210,13 +218,13 @@ class TrialWriter:
                                     f"but a row holds a different value; record it without the link")
         return self._cutter.chunks(block, n0)
 
-    def _encode_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> _Encoded:
+    def _encode_rows(self, rows: list[bytes], n0: int) -> _Encoded:
         """Rows n0… as their chunks, compressed. No HDF5 call: the pool may run it."""
         compress = self.rec.compress
         return [(dsid, row0, width, _compress(raw, compress), exact)  # type: ignore[misc]
                 for dsid, row0, width, raw, exact in self._chunks(self._block(rows), n0)]
 
-    def _write_rows(self, rows: list[tuple[float | bool, ...]], n0: int) -> None:
+    def _write_rows(self, rows: list[bytes], n0: int) -> None:
         """Phase 1's rows: every dataset extended to n0 + n rows, each non-fill chunk written once. The
         chunks the pool encoded ahead are taken as they are; the rest are encoded now (by the pool too)."""
         rec, c, n = self.rec, self.rec.chunk_rows, len(rows)
@@ -252,7 +260,7 @@ class TrialWriter:
         rows = self._rows
         n = len(rows) if final else len(rows) // rec.chunk_rows * rec.chunk_rows
         if self.clock_stamp is not None and n:
-            self._events.append((float(rows[-1][0]), "lsl_clock", repr(float(self.clock_stamp()))))
+            self._events.append((_time_of(rows[-1]), "lsl_clock", repr(float(self.clock_stamp()))))
         n_ev = len(self._events)
         n0, e0 = self.rows_committed, self.events_committed
         attrs = dict(self._pending)
@@ -278,7 +286,7 @@ class TrialWriter:
             if rec.disk_full and not full_before:  # the write failed: its rows do not count
                 written = False
             else:
-                self._last_time_s = float(rows[n - 1][0])
+                self._last_time_s = _time_of(rows[n - 1])
                 attrs.setdefault("duration_s", self._last_time_s)
         n = n if written else 0
         if n_ev:

@@ -191,18 +191,22 @@ def test_chunks_encoded_ahead_by_the_pool_give_the_same_file(tmp_path: Path, thr
         assert_identical(db[c.name], da[c.name], c.name)
 
 
-def test_a_bad_row_encoded_ahead_is_reported_at_the_block_write(tmp_path: Path) -> None:
+def test_a_bad_row_is_refused_at_its_append_and_the_rows_around_it_record(tmp_path: Path) -> None:
+    """Rows are packed as they come (trial_writer.py), so a bad one is refused at once, by its own
+    append, and nothing of it is kept; with a pool encoding ahead, the good rows before and after it
+    are all recorded. (Before, it waited in the buffer and failed the whole block at its write.)"""
     rec = SessionRecorder.create(tmp_path, META, fsync=False, threads=1, max_block_rows=4000,
                                  write_interval_s=1e9, clock=lambda: 0.0)
     tw = rec.begin_trial(attrs())
     good = rows(4000)
-    for r in good[:3999]:
-        tw.append(r if r is not good[1500] else r[:-1])  # encoded ahead by the pool at row 2000
-    assert tw.rows_committed == 0
-    with pytest.raises(RecorderError, match=f"rows must hold {ROW_LEN} values .*got rows of length .{ROW_LEN - 1}"):
-        tw.append(good[3999])  # the block write
-    assert tw.rows_committed == 0  # nothing of the block was written
-    tw._rows.clear()  # as test_recorder's misuse test: drop the bad rows, then close
-    tw._ahead.clear()
+    for i, r in enumerate(good):
+        if i == 1500:
+            with pytest.raises(RecorderError, match=f"rows must hold {ROW_LEN} values .*got rows of length .{ROW_LEN - 1}"):
+                tw.append(r[:-1])
+        tw.append(r)
+    tw.end("completed")
     rec.close()
-    assert read_session(rec.path).trials[0].n_rows == 0
+    (trial,) = read_session(rec.path).trials
+    assert trial.n_rows == 4000
+    got, _ = read_trial(rec.path, trial)
+    assert_identical(got["time_s"], expected(good)["time_s"], "time_s")

@@ -245,9 +245,11 @@ def test_misuse_gives_errors_that_say_what_to_do(tmp_path: Path) -> None:
     tw = rec.begin_trial(attrs())
     with pytest.raises(RecorderError, match="end it before beginning"):
         rec.begin_trial(attrs("active", 1))
-    tw.append((0.0,) * 38)
     with pytest.raises(RecorderError, match="rows must hold 39 values"):
-        tw.flush()
+        tw.append((0.0,) * 38)  # refused as it comes, nothing of it kept
+    with pytest.raises(RecorderError, match="rows must hold 39 values .* not a number"):
+        tw.append(("zero",) * 39)
+    tw.flush()  # what was refused left nothing behind
     with pytest.raises(RecorderError, match="use one of completed, aborted, interrupted"):
         tw.end("done")
     with pytest.raises(RecorderError, match="use one of running, completed"):
@@ -256,7 +258,6 @@ def test_misuse_gives_errors_that_say_what_to_do(tmp_path: Path) -> None:
         SessionRecorder.open_existing(rec.path)
     with pytest.raises(RecorderError, match="min_block_rows"):
         SessionRecorder.create(tmp_path, META, min_block_rows=0)
-    tw._rows.clear()
     rec.close()  # ends the open trial as interrupted
     assert read_session(rec.path).trials[0].status == "interrupted"
     with pytest.raises(RecorderError, match="has ended"):
