@@ -16,7 +16,8 @@ at most the last second:
   away from it). A chunk in which a column holds only its fill value (NaN, or 0 for flags) is not
   written at all: HDF5 returns the fill value for it, so a column that carries nothing in a trial's
   mode costs no space and still reads as full-length NaN.
-Rows are buffered as tuples (one list append per tick) and converted once per block with numpy; a
+Rows are buffered packed (one `struct` pack per tick, the loop's tuple freed at once) and cut into
+chunks once per block with numpy (block_chunks.py); a
 block is written once `min_block_rows` are buffered and `write_interval_s` of wall time passed, or at
 `max_block_rows` (1 kHz real time: every 1000 rows; headless: `max_block_rows` at a time).
 A full disk ends the recording cleanly (`app/recording/diskspace.py`): the trial `interrupted`,

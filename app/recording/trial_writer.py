@@ -229,7 +229,7 @@ class TrialWriter:
         chunks the pool encoded ahead are taken as they are; the rest are encoded now (by the pool too)."""
         rec, c, n = self.rec, self.rec.chunk_rows, len(rows)
         ready = min(len(self._ahead), n // c)
-        parts = [f.result() for f in self._ahead[:ready]]  # a bad row raises here, before any write
+        parts = [f.result() for f in self._ahead[:ready]]  # a link a row broke raises here, before any write
         rest = [rows[i : min(i + c, n)] for i in range(ready * c, n, c)]
         if rec._pool is not None and rest:  # the pool compresses the chunks of every column in parallel
             compress = rec.compress
