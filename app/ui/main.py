@@ -218,12 +218,9 @@ def gui_command(args: argparse.Namespace) -> int:
               file=sys.stderr)
     else:
         if not (getattr(args, "no_compact", False) or runner.recorder.disk_full or runner.recorder.broken):
-            from app.runtime.compaction import compact_at_close
-            from app.runtime.session_log import append_line
+            from app.ui.compact_progress import CompactProgress  # its window while the file is compacted
 
-            path = runner.recorder.path
-            compact_at_close(path, "gui", stopped=lambda: got_signal[0] if got_signal else "",
-                             log=lambda line: append_line(path, line))
+            CompactProgress(runner.recorder.path, lambda: got_signal[0] if got_signal else "").run()
         print(runner.recorder.path)
     if got_signal:
         return EXIT_SIGINT
