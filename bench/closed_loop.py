@@ -77,6 +77,8 @@ def main() -> int:
     for s in samples:
         step(s.t_s, s)
     ctrl_wall = time.process_time() - t1
+    n_samples = len(samples)
+    del tap, samples  # the replay's 300 000 sensor samples are not kept alive while the recorder is timed
 
     # closed loop with the HDF5 recorder, configured as `teleop run` configures it (app/runtime/headless.py)
     recorded = {}
@@ -107,7 +109,7 @@ def main() -> int:
 
     print(f"hot path: {app.compiled.STATUS[1]}")
     print(f"simulated trial: {args.mode} walking, {ticks} ticks ({ticks / 1000:.0f} s)")
-    print(f"controller alone:            {1e6 * ctrl_wall / len(samples):6.2f} us/tick")
+    print(f"controller alone:            {1e6 * ctrl_wall / n_samples:6.2f} us/tick")
     print(f"closed loop:                 {1e6 * wall / ticks:6.2f} us/tick  ({wall:.2f} s wall)")
     for label, (rec_cpu, rec_loop) in recorded.items():
         print(f"closed loop + HDF5 recorder, {label}: {1e6 * rec_cpu / ticks:6.2f} us/tick all threads "
