@@ -1,13 +1,14 @@
 """A block of telemetry rows cut into every dataset's chunks, each shuffled as HDF5's shuffle filter stores
-it, in a few numpy operations per block instead of several per dataset and chunk.
+it; compressing them is the caller's step, so a pool's jobs are compress-only (the deflate releases
+the GIL). Nothing here touches a file.
 
 The scalar float columns are gathered into one array, column by column, and their byte planes cut in
 one copy, the flags likewise; wider columns and the packed sensor columns go one by one (the counts are
-checked chunk by chunk, packing.py). Measured on a 1000-row block of the 39 scalars (bench/recorder.py
-before and after): byte-plane copies with a short innermost axis (a width-3 column's 3 values) are ~3×
-slower per byte in numpy than one column's contiguous values, hence the two ways. The bytes are those `deflate.chunk_bytes` would shuffle
-for each chunk alone (tests/recording/test_deflate.py compares them); compressing them is the caller's
-step, so a pool can run it (the deflate releases the GIL). Nothing here touches a file.
+checked chunk by chunk, packing.py). Timed with `timeit` on a 1000-row block: byte-plane copies with a
+short innermost axis (a width-3 column's 3 values) are ~2× slower per byte in numpy than one column's
+contiguous values, hence the two ways; the whole block costs the same as cutting it column by column
+(0.63 ms), most of it the packed columns. The bytes are what HDF5's own shuffle filter stores for each
+chunk (tests/recording/test_deflate.py reads them back raw with `read_direct_chunk`).
 """
 
 from __future__ import annotations
