@@ -37,7 +37,7 @@ import app.compiled  # noqa: E402
 app.compiled.use_fresh_build()
 
 import numpy as np  # noqa: E402
-from participant_runs import day_errors  # noqa: E402 - tests/sim on the path
+from participant_runs import day_errors, last_cycles  # noqa: E402 - tests/sim on the path
 
 from app.core.params import Fit, Gains  # noqa: E402
 from app.devices.sim.backend import SimBackend  # noqa: E402
@@ -49,19 +49,6 @@ from app.runtime.trial import StopRequest, run_trial  # noqa: E402
 
 TRAJS = {"less": ("torque", "less_plantarflexion.csv"), "more": ("torque", "more_plantarflexion.csv"),
          "passive": ("position", "passive_walking.csv"), "active": ("position", "active_push_off.csv")}
-
-
-def _windows(cols: dict, stance_only: bool) -> list[np.ndarray]:
-    """Sample indices of each gait cycle of the last 30 s (the last 0.5 s left out), as the prereg."""
-    t = cols["time_s"]
-    end = t[-1]
-    hs = np.flatnonzero(cols["heel_strike"])
-    out = []
-    for a, b in zip(hs[:-1], hs[1:], strict=True):
-        if t[a] >= end - 30.0 and t[b - 1] < end - 0.5:
-            idx = np.arange(a, b)
-            out.append(idx[cols["in_stance"][a:b] > 0.5] if stance_only else idx)
-    return out
 
 
 def _rms(x: np.ndarray, wins: list[np.ndarray]) -> float:
@@ -85,7 +72,7 @@ def run(seed: int, mode: str, traj: str, skill: float, duration_s: float, gains:
 
 def closed_form(cols: dict, stance_only: bool, skill: float, delay_s: float, lag_s: float) -> dict[str, float]:
     """Target-only estimates over the same cycles (dt = 1 ms)."""
-    wins = _windows(cols, stance_only)
+    wins = last_cycles(cols, 30.0, stance_only)
     tgt = cols["wrist_desired_deg"]
     d, g = round(delay_s * 1000), round(lag_s * 1000)
     seen = np.concatenate([np.zeros(d), tgt[:-d]])
@@ -155,14 +142,14 @@ def main(argv: list[str] | None = None) -> int:
                 cols = run(args.seed, mode, traj, skill, args.duration, **wrist)
                 if base is None:
                     base = cols
-                res[label] = _rms(cols["wrist_desired_deg"] - cols["wrist_angle_deg"], _windows(cols, stance))
+                res[label] = _rms(cols["wrist_desired_deg"] - cols["wrist_angle_deg"], last_cycles(cols, 30.0, stance))
             cols = (run(args.seed, mode, traj, skill, args.duration, gains=no_spring) if stance
                     else run(args.seed, mode, traj, skill, args.duration, haptics=True))
             res["virtual spring off (k_w 0)" if stance else "haptics ON"] = _rms(
-                cols["wrist_desired_deg"] - cols["wrist_angle_deg"], _windows(cols, stance))
+                cols["wrist_desired_deg"] - cols["wrist_angle_deg"], last_cycles(cols, 30.0, stance))
             assert base is not None
             cf = closed_form(base, stance, skill, w.visual_delay_s, w.reaction_lag_s)
-            exo = _rms(base["wrist_torque_cmd_nm"], _windows(base, stance))
+            exo = _rms(base["wrist_torque_cmd_nm"], last_cycles(base, 30.0, stance))
             print(f"{traj} ({mode}{', stance' if stance else ''}), w = {skill}: "
                   + ", ".join(f"{k} {v:.2f}" for k, v in res.items())
                   + f" deg | target RMS {cf['target_rms_deg']:.2f} deg, peak speed {cf['target_peak_speed_deg_s']:.0f} deg/s, "

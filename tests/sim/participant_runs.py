@@ -24,17 +24,25 @@ def held_skill(skill: float, **wrist: float) -> SimParams:
                                                             ff_learning_rate_per_s=0.0, **wrist))
 
 
-def cycle_profiles(cols: dict, key: str, window_s: float = 30.0) -> np.ndarray:
-    """(cycles, 101): `key` per gait cycle of the last `window_s` (the last 0.5 s ramp-out left out),
-    resampled to 0–100 % gait."""
+def last_cycles(cols: dict, window_s: float = 30.0, stance_only: bool = False) -> list[np.ndarray]:
+    """Row indices of each gait cycle (heel strike to heel strike) starting in the last `window_s` and
+    ending before the last 0.5 s (the ramp out), as the preregistered tests read them; `stance_only`:
+    only the cycle's rows in stance."""
     t = cols["time_s"]
     end = t[-1]
     hs = np.flatnonzero(cols["heel_strike"])
     out = []
     for a, b in zip(hs[:-1], hs[1:], strict=True):
         if t[a] >= end - window_s and t[b - 1] < end - 0.5:
-            out.append(np.interp(np.linspace(0.0, 1.0, 101), np.linspace(0.0, 1.0, b - a), cols[key][a:b]))
-    return np.array(out)
+            idx = np.arange(a, b)
+            out.append(idx[cols["in_stance"][a:b] > 0.5] if stance_only else idx)
+    return out
+
+
+def cycle_profiles(cols: dict, key: str, window_s: float = 30.0) -> np.ndarray:
+    """(cycles, 101): `key` per gait cycle of `last_cycles`, resampled to 0–100 % gait."""
+    return np.array([np.interp(np.linspace(0.0, 1.0, 101), np.linspace(0.0, 1.0, len(idx)), cols[key][idx])
+                     for idx in last_cycles(cols, window_s)])
 
 
 @cache

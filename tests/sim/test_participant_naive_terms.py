@@ -18,7 +18,7 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-from participant_runs import held_skill
+from participant_runs import held_skill, last_cycles
 
 from app.core.params import Fit, Gains
 from app.devices.sim.backend import SimBackend
@@ -31,18 +31,6 @@ from app.runtime.trial import StopRequest, run_trial
 SEED = 5
 DURATION_S = 30.0
 WINDOW_S = 15.0
-
-
-def _cycles(cols: dict, stance_only: bool) -> list[np.ndarray]:
-    t = cols["time_s"]
-    end = t[-1]
-    hs = np.flatnonzero(cols["heel_strike"])
-    out = []
-    for a, b in zip(hs[:-1], hs[1:], strict=True):
-        if t[a] >= end - WINDOW_S and t[b - 1] < end - 0.5:
-            idx = np.arange(a, b)
-            out.append(idx[cols["in_stance"][a:b] > 0.5] if stance_only else idx)
-    return out
 
 
 def _rms(x: np.ndarray, cycles: list[np.ndarray]) -> float:
@@ -67,7 +55,7 @@ def trial(traj: str, skill: float, k_w: float | None = None, noise_scale: float 
     run_trial(0, spec, backend, Fit(), sink, VirtualClock(), StopRequest())
     backend.close()
     cols = sink.columns()
-    cycles = _cycles(cols, stance_only=mode == "torque")
+    cycles = last_cycles(cols, WINDOW_S, stance_only=mode == "torque")
     target = cols["wrist_desired_deg"]
     err = _rms(target - cols["wrist_angle_deg"], cycles)
     d, g = round(base.visual_delay_s * 1000), round(base.reaction_lag_s * 1000)
