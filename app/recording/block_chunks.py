@@ -19,6 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
+from app.recording.deflate import shuffled_chunks
 from app.recording.packing import Packing
 from app.recording.schema import ROW_LEN
 
@@ -35,20 +36,6 @@ class ColumnLike(Protocol):
 Chunk = tuple[object, int, int, "np.ndarray | None", bool]
 """(dataset id, first row, width, the chunk's shuffled bytes — None when it holds only the fill value,
 and is not written —, whether it is a `.exact` chunk)."""
-
-
-def shuffled_chunks(values: np.ndarray, chunk_rows: int, shuffle: bool = True) -> np.ndarray:
-    """`values` (whole chunks of `chunk_rows` rows, any trailing shape) as (chunks, bytes of one chunk):
-    each row the chunk's bytes shuffled (byte 0 of every element, then byte 1, …) or, without
-    `shuffle`, as they are."""
-    v = np.ascontiguousarray(values)
-    size = v.dtype.itemsize
-    per_row = int(np.prod(v.shape[1:], dtype=np.int64))
-    n_chunks = v.shape[0] // chunk_rows
-    if size == 1 or not shuffle:
-        return v.reshape(n_chunks, chunk_rows * per_row).view(np.uint8)
-    b = v.view(np.uint8).reshape(n_chunks, chunk_rows * per_row, size)
-    return np.ascontiguousarray(b.transpose(0, 2, 1)).reshape(n_chunks, -1)
 
 
 class BlockChunks:

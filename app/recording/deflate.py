@@ -47,11 +47,23 @@ def encoder_name(level: int) -> str:
     return f"zlib {zlib.ZLIB_RUNTIME_VERSION} level {level}"
 
 
+def shuffled_chunks(values: np.ndarray, chunk_rows: int, shuffle: bool = True) -> np.ndarray:
+    """`values` (whole chunks of `chunk_rows` rows, any trailing shape) as (chunks, bytes of one chunk):
+    each row the chunk's bytes shuffled (byte 0 of every element, then byte 1, …) or, without
+    `shuffle`, as they are."""
+    v = np.ascontiguousarray(values)
+    size = v.dtype.itemsize
+    per_row = int(np.prod(v.shape[1:], dtype=np.int64))
+    n_chunks = v.shape[0] // chunk_rows
+    if size == 1 or not shuffle:
+        return v.reshape(n_chunks, chunk_rows * per_row).view(np.uint8)
+    b = v.view(np.uint8).reshape(n_chunks, chunk_rows * per_row, size)
+    return np.ascontiguousarray(b.transpose(0, 2, 1)).reshape(n_chunks, -1)
+
+
 def chunk_bytes(values: np.ndarray, shuffle: bool, compress: Callable[[bytes | memoryview], bytes]) -> bytes:
-    """One chunk as HDF5's filter pipeline stores it: its bytes shuffled (byte 0 of every value, then
-    byte 1, …) when `shuffle` and the values are wider than a byte, then `compress`ed (`encoder`)."""
-    if shuffle and values.dtype.itemsize > 1:
-        raw = np.ascontiguousarray(values.view(np.uint8).reshape(-1, values.dtype.itemsize).T)
-    else:
-        raw = np.ascontiguousarray(values)
-    return compress(memoryview(raw).cast("B"))
+    """One chunk as HDF5's filter pipeline stores it: its bytes shuffled (`shuffled_chunks`) when
+    `shuffle`, then `compress`ed (`encoder`)."""
+    if len(values) == 0:
+        return compress(b"")
+    return compress(memoryview(shuffled_chunks(values, len(values), shuffle)[0]).cast("B"))
