@@ -74,6 +74,12 @@ def _backend(name: str, seed: int, plan: Plan, fit: Fit, rig=None):  # noqa: ANN
     return backend
 
 
+def paced_by_rig(backend: object) -> bool:
+    """A hardware target paces the loop at 1 kHz (its `read` blocks for the target's packet): such a
+    run uses the virtual clock and is recorded as a real-time session, whatever `--speed` says."""
+    return hasattr(backend, "link_stats")
+
+
 def prepare(args: argparse.Namespace):
     """Plan, trial indices, recorder, fit and seed, from a protocol or from `--resume FILE` (the rules
     are the GUI's: `app.runtime.setup.resolve`)."""
@@ -115,7 +121,7 @@ def prepare(args: argparse.Namespace):
     # the simulated rig goes"): its session is recorded as a real-time one. fsync protects against power
     # loss; a kill -9 is survived either way (the page cache outlives the process), so the
     # as-fast-as-possible dry runs skip it
-    flat_out = args.speed == "max" and not hasattr(backend, "link_stats")
+    flat_out = args.speed == "max" and not paced_by_rig(backend)
     fsync = not flat_out
     # as fast as possible (virtual clock): 16000-row chunks (fewer, better compressed; a crash loses at
     # most a block, as before) deflated by two pool threads at each block (the deflate releases the GIL).
@@ -126,7 +132,7 @@ def prepare(args: argparse.Namespace):
     # real time a block is due every 0.5 s of wall time, and one pool thread encodes each chunk as it
     # fills while the loop goes on. The file is compacted into 16000-row chunks once closed
     # (app/recording/compact.py).
-    faster = not flat_out and not hasattr(backend, "link_stats") and args.speed != "realtime" and float(args.speed) > 1
+    faster = not flat_out and not paced_by_rig(backend) and args.speed != "realtime" and float(args.speed) > 1
     options = {"fsync": fsync, "threads": 1 if faster else 0}
     if flat_out:
         options.update(min_block_rows=16000, max_block_rows=16000, threads=2)
@@ -256,7 +262,7 @@ def _run(args: argparse.Namespace, stop: StopRequest, got_signal: list[str]) -> 
         clock = make_clock(args.speed)
         _check_lsl(args)
         plan, indices, recorder, fit, seed, participant, backend = prepare(args)
-        if hasattr(backend, "link_stats"):  # a hardware target paces the loop: read() blocks for its packet
+        if paced_by_rig(backend):
             clock = VirtualClock()
     except (BadInput, ValueError) as err:
         print(f"teleop run: {err}", file=sys.stderr)
