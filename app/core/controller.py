@@ -36,6 +36,10 @@ from app.core.vocabulary import BENCHTOP_MODES, WALKING_MODES, Mode
 
 IDLE, RAMP_IN, RUNNING, RAMP_OUT, STOPPED, SAFE = "idle", "ramp_in", "running", "ramp_out", "stopped", "safe"
 RAMP_IN_EVENT, RAMP_OUT_EVENT = "lifecycle:ramp_in", "lifecycle:ramp_out"
+RAMP_END_EPS = 1e-9
+"""A ramp is complete within this fraction of it: the loop's times are k·dt, whose differences carry
+float rounding (1.025 − 0.525 = 0.49999999999999994 s), so without it a ramp begun on some ticks ended
+one tick late (1e-9 of a 0.5 s ramp is 0.5 ns, far below a tick)."""
 """The ramps' events: the trial's lifecycle, recorded as their own kind (docs/recording_format.md), not
 safety events."""
 MODES: tuple[Mode, ...] = WALKING_MODES
@@ -220,13 +224,13 @@ class Controller:
     def _update_ramp(self, t_s: float) -> float:
         x = (t_s - self._ramp_t0) / self.gains.ramp_s
         if self.state == RAMP_IN:
-            if x >= 1.0:
+            if x >= 1.0 - RAMP_END_EPS:
                 x = 1.0
                 self.state = RUNNING
             self.ramp = x if x > 0.0 else 0.0
         elif self.state == RAMP_OUT:
             r = 1.0 - x
-            if r <= 0.0:
+            if r <= RAMP_END_EPS:
                 r = 0.0
                 self.state = STOPPED
             self.ramp = r

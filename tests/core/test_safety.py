@@ -150,3 +150,26 @@ def test_ramp_in_and_out_are_soft():
     assert out[900].command.wrist_torque_cmd_nm == pytest.approx(full, rel=0.01)
     assert out[1250].command.wrist_torque_cmd_nm == pytest.approx(0.5 * full, rel=0.02)
     assert out[1600].command.wrist_torque_cmd_nm == 0.0 and ctrl.state == "stopped"
+
+
+@pytest.mark.parametrize(("k_start", "k_stop"), [(0, 525), (0, 1000), (0, 654), (950, 1550)])
+def test_a_ramp_out_lasts_exactly_ramp_s_whichever_tick_it_starts_on(k_start, k_stop):
+    """The trial loop's times are k·dt, and 1.025 − 0.525 is 0.49999999999999994 in floats: a ramp out
+    begun at tick 525 (as an abort can land) ended a tick late, so the trial held one row more than
+    `ramp_s` gives (tests/ui/test_session_gui.py saw 1027 rows for 1026). Begun on any tick it ends
+    ramp_s / dt ticks later; so does a ramp in."""
+    ctrl = Controller(DEV, Gains(k_t=0.005, ramp_s=0.5), FIT)
+    dt = 0.001
+    stopped_at = running_at = None
+    for k in range(k_start, k_stop + 700):
+        t = k * dt  # as app/runtime/trial.py computes it
+        if k == k_start:
+            ctrl.start(t)
+        if k == k_stop:
+            ctrl.stop(t)
+        ctrl.step(t, SensorSample(t, k, 0.0, D0, (0.0, 50.0, 50.0), (0.0, 0.0, 0.0)))
+        if running_at is None and ctrl.state == "running":
+            running_at = k
+        if stopped_at is None and ctrl.state == "stopped":
+            stopped_at = k
+    assert (running_at, stopped_at) == (k_start + 500, k_stop + 500)
