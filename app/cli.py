@@ -77,6 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     a = sub.add_parser("analyze", help="the paper's analysis of a session file", add_help=False)
     a.add_argument("rest", nargs=argparse.REMAINDER, help="SESSION.h5 ... and options: teleop analyze --help")
+    sub.add_parser("identify", help="the simulated rig's parameters from a rig's benchtop sessions (a rig file)",
+                   add_help=False).add_argument("rest", nargs=argparse.REMAINDER,
+                                                help="SESSION.h5 ... [--out RIG.yaml]: teleop identify --help")
     for name, what in (("cohort", "run protocols for a virtual cohort of simulated participants on Dask"),
                        ("cohort-analyze", "group statistics, power analysis and report of a cohort folder")):
         sub.add_parser(name, help=what, add_help=False).add_argument(
@@ -274,6 +277,10 @@ def _main(argv: list[str] | None) -> int:
         from app.analysis.command import analyze_main
 
         return analyze_main(argv[1:])
+    if argv[:1] == ["identify"]:
+        from app.runtime.identify_command import identify_main
+
+        return identify_main(argv[1:])
     if argv[:1] in (["cohort"], ["cohort-analyze"]):
         from app.cohort import command
 
