@@ -1,0 +1,113 @@
+"""The identification's estimators on synthetic steps whose parameters are known by construction (the
+model's equations written out here, step by step), and `teleop identify`'s bad-input errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.analysis.identify.cable import band_sequence, fit_cable
+from app.analysis.identify.gauges import fit_gauges, play_sequence
+from app.analysis.identify.servo import servo_response
+from app.analysis.identify.steps import StepMeans
+from app.cli import main
+
+LOADS = np.array([0, 10, 20, 30, 40, 50, 60, 50, 40, 30, 20, 10] * 2 + [0], dtype=float)
+
+
+def test_the_play_operator_reads_low_loading_and_high_unloading():
+    p = play_sequence(np.array([0.0, 10.0, 20.0, 10.0, 0.0]), 0.2)
+    # 10 and 20 on the way up: 8 and 16; down to 10: 16 is within 10 ± 2? no, clamped to 12; at 0: 0
+    assert p == pytest.approx([0.0, 8.0, 16.0, 12.0, 0.0])
+
+
+def test_the_band_follows_the_pay_out_until_it_meets_the_edge():
+    du = np.array([0.0, 1.0, -0.1, -1.0])
+    d = band_sequence(du, np.array([0.0, 10.0, 10.0, 10.0]), c=0.05, mu_beta=0.2, half_play=0.2, taut_nm=5.0)
+    w = 0.2 * 0.05 * 10.0  # 0.1: at 10 N·m the play is taken up, the capstan band is μβ·c·τ
+    assert d == pytest.approx([0.0, w, w - 0.1, -w])
+
+
+def _steps(values: np.ndarray, means: dict) -> StepMeans:
+    return StepMeans("synthetic/steps", values, tuple("loading" for _ in values), means,
+                     {k: np.full_like(v, 0.4) for k, v in means.items()})
+
+
+def test_the_gauge_fit_recovers_hysteresis_and_gains_known_by_construction():
+    eta, gains, offsets = 0.12, np.array([0.95, 1.03, 1.1]), np.array([0.3, -0.2, 0.1])
+    rng = np.random.default_rng(3)
+    p = play_sequence(LOADS, eta)
+    reading = gains * p[:, None] + offsets + rng.normal(0.0, 0.02, (len(LOADS), 3))
+    fit = fit_gauges([_steps(LOADS, {"benchtop_measured": LOADS, "digit_torque_nm": reading})])
+    assert fit.hysteresis_fraction == pytest.approx(eta, abs=3 * fit.hysteresis_se + 1e-4)
+    assert fit.hysteresis_se < 0.002
+    assert fit.gains == pytest.approx(tuple(gains), abs=0.005)
+    assert fit.noise_sd_nm == pytest.approx(0.4)
+
+
+def test_the_gauge_fit_says_what_is_missing():
+    with pytest.raises(ValueError, match="no known-torque"):
+        fit_gauges([])
+    flat = np.zeros(5)
+    with pytest.raises(ValueError, match="loads that differ"):
+        fit_gauges([_steps(flat, {"benchtop_measured": flat, "digit_torque_nm": np.zeros((5, 3))})])
+
+
+def test_the_cable_fit_recovers_a_cable_written_out_step_by_step():
+    c, sb, tb, mb, hp, taut, cs = 0.08, 0.4, 10.0, 0.15, 0.25, 5.0, 0.006
+    drum_per_digit = 2.0
+    psi0 = np.array([26.5, 13.2, 13.3])
+    # the drum's pay-out follows the load (a controller compensating k_c·τ); the digit: ψ = u − D − c·τ − s(τ)
+    theta = np.outer(LOADS, [0.15, 0.16, 0.14]) + 53.0
+    cmd = theta + cs * LOADS[:, None]
+    u = theta / drum_per_digit
+    du = np.diff(u, axis=0, prepend=u[:1])
+    psi = np.empty_like(u)
+    for i in range(3):
+        d = band_sequence(du[:, i], LOADS, c, mb, hp, taut)
+        psi[:, i] = u[:, i] - d - c * LOADS - sb * (1 - np.exp(-LOADS / tb)) + psi0[i] - u[0, i]
+    steps = _steps(LOADS, {"benchtop_measured": LOADS, "motor_angle_cmd_deg": cmd, "motor_angle_deg": theta,
+                           "digit_angle_deg": psi, "digit_torque_nm": np.outer(LOADS, [1, 1, 1])})
+    fit = fit_cable([steps], drum_per_digit, tb, taut)
+    assert fit.drive_compliance_deg_per_nm == pytest.approx(cs, abs=1e-9)
+    assert fit.cable_compliance_deg_per_nm == pytest.approx(c, rel=1e-4)
+    assert fit.bedding_stretch_deg == pytest.approx(sb, abs=1e-3)
+    assert fit.capstan_mu_beta == pytest.approx(mb, abs=1e-3)
+    assert fit.play_half_width_deg == pytest.approx(hp, abs=1e-3)
+    assert fit.residual_rms_deg < 1e-4
+
+
+def test_the_servo_model_is_the_textbook_second_order_at_low_frequency():
+    # a 2nd-order servo lags by atan(2ζr/(1 − r²)), r = f/f_n; the zero-order hold adds half a tick
+    f = np.array([1.0, 5.0, 10.0])
+    h = servo_response(f, 40.0, 0.7)
+    r = f / 40.0
+    lag = np.degrees(np.arctan2(2 * 0.7 * r, 1 - r * r)) + 360.0 * f * 0.0005
+    assert -np.degrees(np.angle(h)) == pytest.approx(lag, abs=0.02)
+    assert np.abs(h) == pytest.approx(1.0 / np.sqrt((1 - r * r) ** 2 + (2 * 0.7 * r) ** 2), abs=1e-3)
+
+
+def test_teleop_identify_refuses_files_without_a_benchtop_trial(tmp_path, capsys):
+    assert main(["identify", str(tmp_path / "missing.h5")]) == 2
+    assert "missing.h5" in capsys.readouterr().err
+
+
+def test_teleop_identify_does_not_overwrite_an_existing_rig_file(tmp_path, capsys):
+    out = tmp_path / "twin.yaml"
+    out.write_text("rig: mine\n", encoding="utf-8")
+    assert main(["identify", str(tmp_path / "x.h5"), "--out", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert out.read_text(encoding="utf-8") == "rig: mine\n"
+
+
+def test_teleop_identify_names_the_tests_to_record_when_a_file_has_none_it_uses(tmp_path, capsys):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    assert main(["run", str(root / "protocols" / "benchtop_wrist_static.yaml"), "--backend", "sim",
+                 "--participant", "B", "--out", str(tmp_path), "--quiet"]) == 0
+    capsys.readouterr()
+    (session,) = tmp_path.glob("*.h5")
+    assert main(["identify", str(session)]) == 2
+    err = capsys.readouterr().err
+    assert "no usable benchtop trial" in err and "benchtop_cable_loading" in err
