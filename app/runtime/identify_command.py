@@ -26,12 +26,12 @@ import yaml
 from app.analysis.identify.cable import fit_cable
 from app.analysis.identify.gauges import fit_gauges
 from app.analysis.identify.result import estimates, rig_text, table
-from app.analysis.identify.servo import fit_servo
+from app.analysis.identify.servo import fit_servo, measured_response
 from app.analysis.identify.steps import StepMeans, step_means
 from app.core.params import DeviceParams
 from app.core.vocabulary import Mode
 from app.devices.sim.params import SimParams
-from app.recording.reader import SessionFileError, read_session
+from app.recording.reader import SessionFileError, TrialInfo, read_session
 
 EXIT_OK, EXIT_BAD_INPUT = 0, 2
 LOAD_READS = ("benchtop_measured", "digit_torque_nm", "motor_angle_cmd_deg", "motor_angle_deg", "digit_angle_deg")
@@ -44,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, metavar="RIG.yaml",
                    help="write the identified simulated rig's rig file (backend: sim, with a sim: section)")
     p.add_argument("--name", default=None, help="the rig's name in that file (default: the file's stem)")
+    p.add_argument("--figure", default=None, metavar="PNG",
+                   help="draw the fits (default with --out: <out stem>_identify.png beside it)")
     p.add_argument("--force", action="store_true", help="replace --out if it exists")
     return p
 
@@ -75,7 +77,7 @@ def identify_main(argv: list[str]) -> int:
         print(f"teleop identify: error: {out} exists; give another --out or --force to replace it", file=sys.stderr)
         return EXIT_BAD_INPUT
     loads: list[StepMeans] = []
-    sweeps: list[tuple[str, object]] = []
+    sweeps: list[tuple[str, TrialInfo]] = []
     used: list[str] = []
     device, device_yaml = DeviceParams(), None
     for path in args.sessions:
@@ -109,7 +111,8 @@ def identify_main(argv: list[str]) -> int:
     pros = sim.prosthesis
     gauges = fit_gauges(loads) if loads else None
     cable = fit_cable(loads, device.drum_per_digit, pros.cable_bedding_torque_nm, pros.bowden_play_taut_nm) if loads else None
-    servo = fit_servo(*sweeps[0], pros.servo_damping_ratio) if sweeps else None  # type: ignore[arg-type]
+    points = measured_response(*sweeps[0]) if sweeps else None
+    servo = fit_servo(*points, pros.servo_damping_ratio) if points else None
     rows = [replace(r, default=_default(sim, r.group, r.name)) for r in estimates(gauges, cable, servo, device)]
     print(f"identified from {len(used)} benchtop trial(s):")
     for u in used:
@@ -126,4 +129,11 @@ def identify_main(argv: list[str]) -> int:
         tmp.write_text(rig_text(rows, args.name or out.stem, used, device_yaml, when), encoding="utf-8")
         tmp.replace(out)
         print(f"wrote {out}: teleop run PROTOCOL --rig {out} --participant ID")
+    figure = Path(args.figure) if args.figure else (out.with_name(out.stem + "_identify.png") if out else None)
+    if figure is not None:
+        from app.analysis.identify.figures import identify_figure, save
+
+        figure.parent.mkdir(parents=True, exist_ok=True)
+        save(identify_figure(loads, gauges, cable, points, servo, device.drum_per_digit), str(figure))
+        print(f"wrote {figure}: the fits against the steps and the sweep")
     return EXIT_OK

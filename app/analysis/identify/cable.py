@@ -44,6 +44,8 @@ class CableFit:
     n_steps: int
     bedding_torque_nm: float
     taut_torque_nm: float
+    calibration_deg: tuple[tuple[float, float, float], ...] = ()
+    """ψ0 per file and digit (the calibration pose the fit found), for drawing the fit."""
 
 
 def band_sequence(du: np.ndarray, load_nm: np.ndarray, c: float, mu_beta: float, half_play: float,
@@ -56,6 +58,20 @@ def band_sequence(du: np.ndarray, load_nm: np.ndarray, c: float, mu_beta: float,
         w = mu_beta * c * tau + half_play * max(0.0, 1.0 - tau / taut_nm)
         d = min(max(d + du[k], -w), w)
         out[k] = d
+    return out
+
+
+def model_z(fit: CableFit, steps: StepMeans, file_index: int, drum_per_digit: float) -> np.ndarray:
+    """The fitted model's z = (r_pm/r_d)·θ − ψ of each step and digit (shape (steps, 3)), for drawing."""
+    tau = steps.means["benchtop_measured"]
+    u = steps.means["motor_angle_deg"] / drum_per_digit
+    du = np.diff(u, axis=0, prepend=u[:1])
+    c = fit.cable_compliance_deg_per_nm
+    bed = fit.bedding_stretch_deg * (1.0 - np.exp(-np.maximum(tau, 0.0) / fit.bedding_torque_nm))
+    out = np.empty_like(u)
+    for i in range(3):
+        d = band_sequence(du[:, i], tau, c, fit.capstan_mu_beta, fit.play_half_width_deg, fit.taut_torque_nm)
+        out[:, i] = -fit.calibration_deg[file_index][i] + d + c * tau + bed
     return out
 
 
@@ -113,4 +129,5 @@ def fit_cable(steps: list[StepMeans], drum_per_digit: float, bedding_torque_nm: 
     c, sb, mb, hp = (float(v) for v in sol.x[:4])
     return CableFit(cs, cs_se, c, float(se[0]), sb, float(se[1]), mb, float(se[2]), hp, float(se[3]),
                     float(np.sqrt(np.mean(r * r))), int(sum(len(s.values) for s in steps)),
-                    bedding_torque_nm, taut_torque_nm)
+                    bedding_torque_nm, taut_torque_nm,
+                    tuple(tuple(float(v) for v in sol.x[4 + 3 * f: 7 + 3 * f]) for f in range(len(steps))))

@@ -29,6 +29,8 @@ class GaugeFit:
     """The readings' SD within each steady window, pooled (white noise plus the ADC step)."""
     residual_rms_nm: float
     n_steps: int
+    offsets_nm: tuple[tuple[float, float, float], ...] = ()
+    """o per file and digit (each session's residual zero), for drawing the fit."""
 
 
 def play_sequence(load_nm: np.ndarray, eta: float) -> np.ndarray:
@@ -78,4 +80,5 @@ def fit_gauges(steps: list[StepMeans]) -> GaugeFit:
     coef, _, se = linear_fit(a, y)
     sds = np.concatenate([s.sds["digit_torque_nm"] for s in steps])
     return GaugeFit(eta, eta_se, (float(coef[0]), float(coef[1]), float(coef[2])),
-                    (float(se[0]), float(se[1]), float(se[2])), float(np.sqrt(np.mean(sds ** 2))), rms, n_obs // 3)
+                    (float(se[0]), float(se[1]), float(se[2])), float(np.sqrt(np.mean(sds ** 2))), rms, n_obs // 3,
+                    tuple(tuple(float(v) for v in coef[3 + 3 * f: 6 + 3 * f]) for f in range(len(steps))))

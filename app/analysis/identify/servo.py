@@ -69,8 +69,8 @@ def measured_response(path: str, info: TrialInfo) -> tuple[np.ndarray, np.ndarra
     return np.asarray(freqs), h / 3.0
 
 
-def fit_servo(path: str, info: TrialInfo, damping_ratio: float) -> ServoFit:
-    f, h = measured_response(path, info)
+def fit_servo(f: np.ndarray, h: np.ndarray, damping_ratio: float) -> ServoFit:
+    """f_n (ζ held) from the measured drum/command response h at frequencies f (`measured_response`)."""
 
     def sse(fn: float) -> float:
         r = h - servo_response(f, fn, damping_ratio)
