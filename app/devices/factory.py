@@ -28,9 +28,11 @@ def make_backend(name: str, *, seed: int = 0, device: DeviceParams | None = None
     `seed` seeds the simulated rig and participant; `device` is the device the protocol's trials run
     with (the physical constants and limits); `fit` the prosthetist's fit; `sim_params` replaces the
     simulated rig's identified parameters (`app.devices.sim.params.SimParams`), for experiments; `rig`
-    is the rig file (`app.devices.rig_file.Rig`), required by `udp`. `draw_participant`: without
-    `sim_params`, the simulated participant is the one `seed` draws from the population
-    (app/devices/sim/population.py), as in `teleop run --seed N`; otherwise the default participant."""
+    is the rig file (`app.devices.rig_file.Rig`), required by `udp`; for `sim` its `sim:` section
+    (`Rig.sim_overrides`) is put on top of the simulated rig's parameters, whichever they are
+    (`app.devices.rig_sim.apply_sim_overrides`). `draw_participant`: without `sim_params`, the
+    simulated participant is the one `seed` draws from the population (app/devices/sim/population.py),
+    as in `teleop run --seed N`; otherwise the default participant."""
     if name == "sim":
         from app.devices.sim.backend import SimBackend
         from app.devices.sim.params import SimParams
@@ -43,6 +45,10 @@ def make_backend(name: str, *, seed: int = 0, device: DeviceParams | None = None
             params = draw(seed)[0]
         else:
             params = SimParams()
+        if rig is not None:  # a sim rig file's `sim:` section: that rig's parameters on top
+            from app.devices.rig_sim import apply_sim_overrides
+
+            params = apply_sim_overrides(params, rig)
         return SimBackend(seed=seed, device=device or DeviceParams(), fit=fit or Fit(), params=params)
     if name == "udp":
         from app.devices.rig_file import Rig

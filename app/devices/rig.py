@@ -145,6 +145,10 @@ class Rig:
     path: str = ""
     zero_file: str = ""
     """The `teleop rig zero` file applied, if any."""
+    sim_overrides: tuple[tuple[str, tuple[tuple[str, float | int | bool | None], ...]], ...] = ()
+    """The `sim:` section (`backend: sim` only): ((group, ((field, value), …)), …), the simulated rig's
+    physical parameters put on top of the participant's (app/devices/rig_sim.py `apply_sim_overrides`);
+    empty: the built-in values."""
 
     def with_target_port(self, port: int) -> Rig:
         return replace(self, link=replace(self.link, target_port=port))

@@ -1,5 +1,6 @@
 """Rig files (`rigs/*.yaml`): which backend, the link, the calibration of every channel, the device's
-physical constants and limits. Validated like protocols: every problem as `FILE:LINE: field: what is
+physical constants and limits, and a simulated rig's `sim:` parameters (app/devices/rig_sim.py).
+Validated like protocols: every problem as `FILE:LINE: field: what is
 wrong; what is allowed` (`teleop rig check RIG.yaml`).
 
     rig = load_rig("rigs/loopback.yaml")          # raises RigError with every message
@@ -27,6 +28,7 @@ import yaml
 
 from app.core.params import DIGIT_NAMES, DeviceParams
 from app.devices.rig import SIM_RIG, Calibration, Encoder, Gauge, Link, Output, Rig, RigError, Three, _clip  # noqa: F401 - re-exported
+from app.devices.rig_sim import SimOverrides, describe_sim_overrides, read_sim_section
 from app.protocol.errors import Report
 from app.protocol.schema import (
     INVALID,
@@ -48,7 +50,7 @@ RIGS_DIR = shipped_dir("rigs")
 BACKEND_NAMES = ("sim", "udp")
 """Backends a rig file may name; a lab's own come from the `wrist_teleop.backends` entry points."""
 ARMING = ("required", "none")
-TOP_KEYS = ("rig", "description", "backend", "arming", "zero", "link", "device", "calibration")
+TOP_KEYS = ("rig", "description", "backend", "arming", "zero", "link", "device", "calibration", "sim")
 LINK_KEYS = ("target_address", "target_port", "host_address", "host_port", "sample_deadline_ms",
              "link_timeout_ms", "handshake_timeout_ms", "target_watchdog_ms")
 CAL_KEYS = ("output_range_v", "wrist_encoder", "digit_encoders", "drum_encoders", "strain_gauges",
@@ -129,10 +131,13 @@ def _compile_text(text: str, path: Path, r: Report, apply_zero_file: bool = True
             device = DeviceParams(**{k: s.value for k, s in settings.items()})
     link = _link(tree, r) if "link" in tree.items or backend == "udp" else Link()
     cal = _calibration(tree, r, device) if "calibration" in tree.items or backend == "udp" else Calibration()
-    if r or INVALID in (name, backend, arming, zero) or link is None or cal is None:
+    sim: SimOverrides | None = ()
+    if "sim" in tree.items and backend is not INVALID:  # the simulated rig's parameters (rig_sim.py)
+        sim = read_sim_section(tree.items["sim"], tree.key_lines["sim"], backend, r)
+    if r or INVALID in (name, backend, arming, zero) or link is None or cal is None or sim is None:
         return None
     rig = Rig(name=name, description=description or "", backend=backend, arming=arming, device=device,
-              link=link, calibration=cal, path=str(path))
+              link=link, calibration=cal, path=str(path), sim_overrides=sim)
     if zero == "latest" and apply_zero_file:
         rig = apply_latest_zero(rig, r)
     return rig
@@ -360,6 +365,7 @@ def describe_rig(rig: Rig) -> str:
     lines.append(f"  device: {dev}")
     if rig.zero_file:
         lines.append(f"  zero: {rig.zero_file}")
+    lines += describe_sim_overrides(rig.sim_overrides)
     return "\n".join(lines)
 
 

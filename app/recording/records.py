@@ -63,6 +63,9 @@ class SessionMeta:
     """The rig file used (`--rig`), empty for the built-in simulated rig."""
     rig_yaml: str = ""
     """That rig file's full text."""
+    rig_sim_json: str = ""
+    """A simulated rig file's `sim:` section, the parameters put on top of the participant's, as JSON
+    {group: {field: value}}; empty without one (app/devices/rig_sim.py)."""
     participant_model_json: str = ""
     """The simulated participant: the parameters its seed drew and what it had learned at the start
     (JSON, app/runtime/participant_model.py); empty for hardware."""
@@ -93,6 +96,7 @@ class SessionMeta:
             "hot_path": self.hot_path,
             "rig_path": self.rig_path,
             "rig_yaml": self.rig_yaml,
+            "rig_sim_json": self.rig_sim_json,
             "participant_model_json": self.participant_model_json,
         }
         attrs["session_info_json"] = json.dumps(self.session_info, sort_keys=True)

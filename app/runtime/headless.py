@@ -104,6 +104,7 @@ def prepare(args: argparse.Namespace):
     plan, fit = session.plan, session.fit
     info = _session_info(args, plan) if not session.resuming else {}
     backend = _backend(args.backend, session.seed, plan, fit, rig)
+    from app.devices.rig_sim import sim_overrides_json
     from app.runtime.participant_model import (
         ParticipantStateError,
         load_learned_state,
@@ -157,6 +158,7 @@ def prepare(args: argparse.Namespace):
                            wrist_side=fit.wrist_side, realtime_priority="virtual",
                            hot_path=app.compiled.STATUS[1], rig_path=rig.path if rig is not None else "",
                            rig_yaml=_read_text(rig.path) if rig is not None else "", session_info=info,
+                           rig_sim_json=sim_overrides_json(rig),
                            participant_model_json=participant_model_json(args.backend, args.seed, learned,
                                                                          state_path, taught_by))
         Path(args.out).mkdir(parents=True, exist_ok=True)

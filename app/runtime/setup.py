@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Protocol
 
 from app import __version__
@@ -211,6 +212,22 @@ def _participant_json(backend: str, seed: int) -> str:
     return participant_model_json(backend, seed)
 
 
+def rig_attrs(rig_path: str) -> dict[str, str]:
+    """The session file's `rig_path`, `rig_yaml` and `rig_sim_json` for the rig file `rig_path` (as
+    `teleop run --rig` records them); none without a rig file."""
+    if not rig_path:
+        return {}
+    from app.devices.rig_file import RigError, load_rig
+    from app.devices.rig_sim import sim_overrides_json
+
+    try:
+        text = Path(rig_path).read_text(encoding="utf-8")
+        rig = load_rig(rig_path)
+    except (OSError, UnicodeDecodeError, RigError):  # `resolve` checked it; it changed since: the path alone
+        return {"rig_path": rig_path}
+    return {"rig_path": rig_path, "rig_yaml": text, "rig_sim_json": sim_overrides_json(rig)}
+
+
 def session_info_values(session: ResolvedSession) -> dict[str, str]:
     """The protocol's session fields as the file stores them: given, else the default — the same
     `resolve_info` as `teleop run --info`. BadInput saying what is missing or wrong."""
@@ -238,7 +255,8 @@ def open_recorder(session: ResolvedSession, status: ControlStatus) -> SessionRec
                            fit_height_m=session.fit.height_m, wrist_side=session.fit.wrist_side,
                            realtime_priority=status.realtime_priority, loop_affinity=status.affinity,
                            core_keeper=status.core_keeper, hot_path=status.hot_path,
-                           participant_model_json=_participant_json(setup.backend, session.seed))
+                           participant_model_json=_participant_json(setup.backend, session.seed),
+                           **rig_attrs(setup.rig_path))
         return SessionRecorder.create(setup.out_dir, meta, **RECORDER_OPTIONS)
     except (RecorderError, SessionFileError) as err:
         raise BadInput(str(err)) from None

@@ -285,7 +285,8 @@ class WristSimParams:
     """Relative error of the wrist motor's torque per commanded N·m (RE-25 torque constant against
     its datasheet value, the amplifier's current gain): the exoskeleton applies (1 + e)·τ_cmd.
     Calibrated on the benchtop static test (Sec. IV-C: 0.0305 N·m RMS); within the ±5–10 % a
-    motor's torque constant and a current amplifier's gain differ from their nominal values."""
+    motor's torque constant and a current amplifier's gain differ from their nominal values. Signed:
+    a real amplifier can be low (e < 0) as well as high; allowed −0.3…0.3."""
     torque_ripple_fraction: float = 0.02
     """Torque ripple as a fraction of the commanded torque, once per motor revolution (assumption:
     capstan and cable-groove eccentricity; the paper measured 0.0305 N·m RMS static error)."""
@@ -350,7 +351,7 @@ class WristSimParams:
     and Wolpert 1998: noise grows with the motor command; assumption: ×2 at 250 °/s)."""
 
     def __post_init__(self) -> None:
-        _check(self)
+        _check(self, signed=("torque_constant_error",))
         _require(self, "hand_inertia_kg_m2", self.hand_inertia_kg_m2 > 0, "must be positive")
         _require(self, "human_stiffness_nm_per_rad", self.human_stiffness_nm_per_rad > 0, "must be positive")
         _require(self, "reaction_lag_s", self.reaction_lag_s <= 0.5, "must be within 0–0.5 s")
@@ -364,7 +365,8 @@ class WristSimParams:
         _require(self, "ff_initial_skill_fraction", self.ff_initial_skill_fraction <= 1.0, "must be within 0–1")
         _require(self, "haptic_use_max_fraction", self.haptic_use_max_fraction <= 1.0, "must be within 0–1")
         _require(self, "torque_ripple_fraction", self.torque_ripple_fraction <= 0.2, "must be within 0–0.2")
-        _require(self, "torque_constant_error", self.torque_constant_error <= 0.3, "must be within 0–0.3")
+        _require(self, "torque_constant_error", -0.3 <= self.torque_constant_error <= 0.3,
+                 "must be within −0.3–0.3 (a relative error of the torque constant)")
 
     def joint_inertia_kg_m2(self, device: DeviceParams) -> float:
         """J = hand + exoskeleton + rotor reflected through the capstan (×ratio²)."""

@@ -6,6 +6,10 @@ from dataclasses import dataclass
 
 from app.devices.sim.param_checks import _check, _require
 
+GAUGE_GAIN_FIELDS: tuple[str, str, str] = ("strain_gauge_gain_heel", "strain_gauge_gain_lateral",
+                                           "strain_gauge_gain_medial")
+"""The fixed per-digit gauge gains of `SensorSimParams`, in digit order (heel, lateral toe, medial toe)."""
+
 
 @dataclass(frozen=True)
 class SensorSimParams:
@@ -42,6 +46,19 @@ class SensorSimParams:
     re-arming threshold of heel-strike detection would break gait detection, which the paper's rig did not)."""
     strain_gauge_drift_tau_s: float = 30.0
     """Correlation time of that drift (assumption: thermal, tens of seconds)."""
+    strain_gauge_gain_heel: float | None = None
+    """The heel gauge's gain factor (reading per N·m of true load, ~1.0), fixed: a rig file's value
+    identified on the benchtop accuracy test (Sec. IV-A) replaces the per-seed draw of
+    `strain_gauge_gain_error_sd`. None: drawn per seed (the draw still consumes its random numbers, so
+    every other stream of the seed is unchanged). Allowed 0.5–1.5."""
+    strain_gauge_gain_lateral: float | None = None
+    """The lateral toe gauge's gain factor, fixed (as `strain_gauge_gain_heel`); None: drawn per seed."""
+    strain_gauge_gain_medial: float | None = None
+    """The medial toe gauge's gain factor, fixed (as `strain_gauge_gain_heel`); None: drawn per seed."""
+
+    def fixed_gauge_gains(self) -> tuple[float | None, float | None, float | None]:
+        """(heel, lateral toe, medial toe): each fixed gain factor, or None where it is drawn per seed."""
+        return (self.strain_gauge_gain_heel, self.strain_gauge_gain_lateral, self.strain_gauge_gain_medial)
 
     def __post_init__(self) -> None:
         _check(self)
@@ -51,3 +68,7 @@ class SensorSimParams:
         _require(self, "strain_gauge_drift_tau_s", self.strain_gauge_drift_tau_s > 0.0, "must be positive")
         _require(self, "strain_gauge_hysteresis_fraction", self.strain_gauge_hysteresis_fraction < 0.5,
                  "must be within 0–0.5")
+        for name in GAUGE_GAIN_FIELDS:
+            gain = getattr(self, name)
+            _require(self, name, gain is None or (not isinstance(gain, bool) and 0.5 <= gain <= 1.5),
+                     "must be a gain factor within 0.5–1.5 (about 1.0), or null to draw it per seed")

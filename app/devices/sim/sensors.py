@@ -80,12 +80,20 @@ def count_table(step: float, inv_step: float, lo: float, hi: float) -> list[floa
 
 
 class StrainGauges:
-    """The three digit strain gauges' per-seed calibration errors."""
+    """The three digit strain gauges' per-seed calibration errors. A gain the parameters fix
+    (`SensorSimParams.strain_gauge_gain_heel` …, a rig file's identified value) replaces that gauge's
+    drawn gain; the draw is made all the same, so the offsets and every later stream get the numbers
+    they get without it."""
 
     def __init__(self, params: SensorSimParams, rng: random.Random) -> None:
         lim = params.strain_gauge_gain_error_max
-        self.gain: tuple[float, ...] = tuple(
-            1.0 + min(max(params.strain_gauge_gain_error_sd * rng.gauss(0.0, 1.0), -lim), lim) for _ in range(3))
+        drawn = [1.0 + min(max(params.strain_gauge_gain_error_sd * rng.gauss(0.0, 1.0), -lim), lim) for _ in range(3)]
+        fixed = params.fixed_gauge_gains()
+        gains: list[float] = []
+        for i in range(3):
+            g = fixed[i]
+            gains.append(drawn[i] if g is None else float(g))
+        self.gain: tuple[float, ...] = tuple(gains)
         self.offset_nm: tuple[float, ...] = tuple(params.strain_gauge_offset_sd_nm * rng.gauss(0.0, 1.0)
                                                   for _ in range(3))
 

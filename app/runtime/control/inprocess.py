@@ -18,6 +18,7 @@ import math
 import os
 import threading
 from collections import deque
+from dataclasses import replace
 
 import numpy as np
 
@@ -25,6 +26,7 @@ from app.core.params import DeviceParams
 from app.recording.schema import ROW_FIELDS
 from app.runtime.clock import PacedClock, VirtualClock
 from app.runtime.control.api import Abort, ControlConfig, ControlLink, ControlStatus, EStop, Quit, StartTrial
+from app.runtime.control.rig_link import load_config_rig
 from app.runtime.stream import Record, RowWriter, Safety, TrialEnd, TrialStart
 from app.runtime.trial import StopRequest, run_trial
 
@@ -60,6 +62,8 @@ class InProcessControl(ControlLink):
         self._queue: deque = deque()
         self._sink = _QueueSink(self._queue)
         self._backend = None
+        self._rig = None
+        """The rig file `config.rig` names (loaded by `start`), or None."""
         self._thread: threading.Thread | None = None
         self._stop = StopRequest()
         self._dead = False
@@ -71,11 +75,21 @@ class InProcessControl(ControlLink):
     def start(self) -> ControlStatus:
         if self.config.backend != "sim":
             raise ValueError(f"backend {self.config.backend!r}: the in-process link drives only the simulated rig")
-        self._started = True
         import app.compiled
 
-        return ControlStatus(realtime_priority="none: in-process simulated rig (no control process)",
-                             pid=os.getpid(), hot_path=app.compiled.STATUS[1])
+        status = ControlStatus(realtime_priority="none: in-process simulated rig (no control process)",
+                               pid=os.getpid(), hot_path=app.compiled.STATUS[1])
+        try:  # the rig file, as the control process loads it (its `sim:` parameters build the rig)
+            self._rig = load_config_rig(self.config)
+        except ValueError as err:
+            return replace(status, rig_error=str(err))
+        if self._rig is not None and self._rig.backend != "sim":
+            raise ValueError(f"rig {self._rig.name!r} (backend {self._rig.backend}): the in-process link drives "
+                             "only the simulated rig")
+        self._started = True
+        if self._rig is not None:
+            status = replace(status, rig=self._rig.name, rig_arming=self._rig.arming)
+        return status
 
     def send(self, command: StartTrial | Abort | EStop | Quit) -> None:
         if self._dead:
@@ -140,9 +154,10 @@ class InProcessControl(ControlLink):
         if self._backend is None:
             from app.devices.factory import make_backend
 
-            device = self.device or cmd.spec.device
+            rig = self._rig
+            device = (self.device or cmd.spec.device) if rig is None else (self.device or rig.device)
             self._backend = make_backend(self.config.backend, seed=self.config.seed, device=device,
-                                         fit=self.config.fit, draw_participant=True)
+                                         fit=self.config.fit, rig=rig, draw_participant=True)
             self._backend.open()
         self._stop = StopRequest()
         speed = self.speed

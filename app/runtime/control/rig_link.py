@@ -52,19 +52,26 @@ class ArmingFailed:
     reason: str
 
 
+def load_config_rig(config: ControlConfig):  # noqa: ANN201 - a Rig or None
+    """The rig file `config.rig` names, loaded (None without one); ValueError with its every problem.
+    The control process and the in-process link both build their rig from it (a sim rig file's `sim:`
+    parameters included)."""
+    if not config.rig:
+        return None
+    from app.devices.rig_file import RigError, load_rig, resolve_rig_path
+
+    try:
+        return load_rig(resolve_rig_path(config.rig))
+    except RigError as err:
+        raise ValueError("; ".join(err.messages)) from None
+
+
 def build_backend(config: ControlConfig, device: DeviceParams | None):  # noqa: ANN201 - a Backend
     """(the opened backend, the rig's name, its arming, whether it has a hardware link); raises with a
     message that says what to fix."""
     from app.devices.factory import make_backend
 
-    rig = None
-    if config.rig:
-        from app.devices.rig_file import RigError, load_rig, resolve_rig_path
-
-        try:
-            rig = load_rig(resolve_rig_path(config.rig))
-        except RigError as err:
-            raise ValueError("; ".join(err.messages)) from None
+    rig = load_config_rig(config)
     backend = make_backend(rig.backend if rig else config.backend, seed=config.seed,
                            device=device if rig is None else (device or rig.device), fit=config.fit, rig=rig,
                            draw_participant=True)
