@@ -4,7 +4,8 @@ Encoders quantize to their resolution (nearest count): x_meas = q·floor(x/q + 1
 strain gauge reads
     τ_meas = q·round(((1 + e_i)·H(τ_true) + o_i + d_i(t) + σ·n) / q)
 with H a load-proportional hysteresis (a play operator: the reading stays within τ·(1 ± η)), a
-per-seed gain error e_i and zero offset o_i, a slow zero drift d_i (Ornstein–Uhlenbeck, from 0 at
+per-seed gain error e_i (or a fixed gain 1 + e_i the parameters name, `strain_gauge_gain_heel` …) and
+zero offset o_i, a slow zero drift d_i (Ornstein–Uhlenbeck, from 0 at
 taring), white Gaussian noise σ·n and the ADC step q. Per-tick Gaussian numbers come from `NormalStream`: blocks of numpy standard normals,
 seeded from the backend's `random.Random(seed)`, scaled in numpy (σ·n is the same IEEE product as
 in Python) and handed out as Python floats by a C iterator — per-tick `random.gauss` costs ~0.5 µs a
