@@ -4,7 +4,8 @@ Encoders quantize to their resolution (nearest count): x_meas = q·floor(x/q + 1
 strain gauge reads
     τ_meas = q·round(((1 + e_i)·H(τ_true) + o_i + d_i(t) + σ·n) / q)
 with H a load-proportional hysteresis (a play operator: the reading stays within τ·(1 ± η)), a
-per-seed gain error e_i and zero offset o_i, a slow zero drift d_i (Ornstein–Uhlenbeck, from 0 at
+per-seed gain error e_i (or a fixed gain 1 + e_i the parameters name, `strain_gauge_gain_heel` …) and
+zero offset o_i, a slow zero drift d_i (Ornstein–Uhlenbeck, from 0 at
 taring), white Gaussian noise σ·n and the ADC step q. Per-tick Gaussian numbers come from `NormalStream`: blocks of numpy standard normals,
 seeded from the backend's `random.Random(seed)`, scaled in numpy (σ·n is the same IEEE product as
 in Python) and handed out as Python floats by a C iterator — per-tick `random.gauss` costs ~0.5 µs a
@@ -80,12 +81,20 @@ def count_table(step: float, inv_step: float, lo: float, hi: float) -> list[floa
 
 
 class StrainGauges:
-    """The three digit strain gauges' per-seed calibration errors."""
+    """The three digit strain gauges' per-seed calibration errors. A gain the parameters fix
+    (`SensorSimParams.strain_gauge_gain_heel` …, a rig file's identified value) replaces that gauge's
+    drawn gain; the draw is made all the same, so the offsets and every later stream get the numbers
+    they get without it."""
 
     def __init__(self, params: SensorSimParams, rng: random.Random) -> None:
         lim = params.strain_gauge_gain_error_max
-        self.gain: tuple[float, ...] = tuple(
-            1.0 + min(max(params.strain_gauge_gain_error_sd * rng.gauss(0.0, 1.0), -lim), lim) for _ in range(3))
+        drawn = [1.0 + min(max(params.strain_gauge_gain_error_sd * rng.gauss(0.0, 1.0), -lim), lim) for _ in range(3)]
+        fixed = params.fixed_gauge_gains()
+        gains: list[float] = []
+        for i in range(3):
+            g = fixed[i]
+            gains.append(drawn[i] if g is None else float(g))
+        self.gain: tuple[float, ...] = tuple(gains)
         self.offset_nm: tuple[float, ...] = tuple(params.strain_gauge_offset_sd_nm * rng.gauss(0.0, 1.0)
                                                   for _ in range(3))
 
