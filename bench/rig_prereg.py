@@ -2,8 +2,13 @@
 and measures as the test file, for hold-out seeds the file's own parametrization does not run.
 
     python bench/rig_prereg.py [--seeds 51,52,53] [--bench-seeds 51,52]
+    python bench/rig_prereg.py --rig TWIN.yaml --k-c K [--seeds ...]   # on a rig identified by teleop identify
 
 TELEOP_PREREG_FULL=1 for the paper's 300 s trials (the test file's switch). Compiled build advised.
+With --rig (a `backend: sim` rig file with a `sim:` section, e.g. what `teleop identify` writes from a
+real rig's benchtop sessions) the walking trials run on that rig's parameters (the default
+participant, as the test file's), with the protocols' k_c replaced by --k-c (the value `teleop
+identify` prints for that rig); the benchtop rows (R7) then run `teleop run --rig` too.
 """
 
 from __future__ import annotations
@@ -25,6 +30,29 @@ import numpy as np  # noqa: E402
 import test_rig_prereg as rp  # noqa: E402
 
 
+def on_rig(path: str, k_c: float | None) -> None:
+    """Run the test file's trials on the rig file's simulated rig (and k_c): its simulate and its trials,
+    wrapped; the predictions and measures are the file's own."""
+    import dataclasses
+    import functools
+
+    from app.devices.rig_file import load_rig
+    from app.devices.rig_sim import apply_sim_overrides
+    from app.devices.sim.params import SimParams
+
+    rig = load_rig(path)
+    params = apply_sim_overrides(SimParams(), rig)
+    rp.simulate = functools.partial(rp.simulate, sim_params=params)
+    trials = rp._walking_tests
+    if k_c is not None:
+        def with_k_c(protocol: str) -> list:
+            return [dataclasses.replace(t, gains=dataclasses.replace(t.gains, k_c_deg_per_nm=k_c))
+                    for t in trials(protocol)]
+        rp._walking_tests = with_k_c
+    rp.BENCH_RIG = str(Path(path).resolve())
+    print(f"rig {rig.name} ({path}): {dict(rig.sim_overrides)}; k_c {k_c if k_c is not None else 'as the protocols'}")
+
+
 def verdict(ok: bool) -> str:
     return "held" if ok else "FAILED"
 
@@ -33,7 +61,12 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", default="51,52,53")
     ap.add_argument("--bench-seeds", default="51,52")
+    ap.add_argument("--rig", default=None, metavar="RIG.yaml", help="a simulated rig file (backend: sim, sim: section)")
+    ap.add_argument("--k-c", type=float, default=None, metavar="DEG_PER_NM",
+                    help="k_c of Eq. 1 for that rig (teleop identify prints it); default: the protocols'")
     a = ap.parse_args()
+    if a.rig:
+        on_rig(a.rig, a.k_c)
     print(f"hot path: {app.compiled.use_fresh_build()[1]}; trials {rp.DURATION_S:g} s")
     t0 = time.perf_counter()
     n_day2 = len(rp._walking_tests("day2_position_control.yaml"))

@@ -64,6 +64,28 @@ def _device(attrs: dict) -> tuple[DeviceParams, dict | None]:
         return DeviceParams(), None
 
 
+def _k_c(loads: list[StepMeans], device: DeviceParams) -> str:
+    """The controller's k_c of Eq. 1 for this rig (app/analysis/cable.py) from the steps trials of the widest
+    load range (the loaded-cable test's, the same steps `teleop analyze` fits), as a line."""
+    import numpy as np
+
+    from app.analysis.cable import estimate_k_c
+
+    if not loads:
+        return ""
+    top = max(float(np.max(s.values)) for s in loads)
+    wide = [s for s in loads if float(np.max(s.values)) >= 0.9 * top]  # the loaded-cable range, as teleop analyze
+    cat = {k: np.concatenate([s.means[k] for s in wide]) for k in ("motor_angle_cmd_deg", "digit_angle_deg",
+                                                                     "digit_torque_nm")}
+    try:
+        fit = estimate_k_c(cat["motor_angle_cmd_deg"], cat["digit_angle_deg"], cat["digit_torque_nm"],
+                           device.drum_per_digit)
+    except ValueError as exc:
+        return f"k_c of Eq. 1 not estimated: {exc}"
+    return (f"k_c of Eq. 1 for this rig (the protocols' gains.k_c_deg_per_nm): {fit.k_c_deg_per_nm:.4f} drum °/N·m "
+            f"(heel {fit.slope_deg_per_nm[0]:.4f}, toes {fit.slope_deg_per_nm[1]:.4f}, {fit.slope_deg_per_nm[2]:.4f})")
+
+
 def _default(sim: SimParams, group: str, name: str) -> float | None:
     """The simulated rig's assumption for a parameter (None for one it draws per seed, e.g. a gauge's gain)."""
     v = getattr(getattr(sim, group), name, None)
@@ -118,6 +140,9 @@ def identify_main(argv: list[str]) -> int:
     for u in used:
         print(f"  {u}")
     print(table(rows))
+    k_c = _k_c(loads, device)
+    if k_c:
+        print(k_c)
     missing = [name for name, fit in (("gauges and cable (benchtop_cable_loading / benchtop_ankle_torque_accuracy)",
                                        gauges), ("drum servo (benchtop_ankle_position)", servo)) if fit is None]
     for m in missing:
@@ -126,7 +151,7 @@ def identify_main(argv: list[str]) -> int:
         when = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = out.with_name(out.name + ".tmp")
-        tmp.write_text(rig_text(rows, args.name or out.stem, used, device_yaml, when), encoding="utf-8")
+        tmp.write_text(rig_text(rows, args.name or out.stem, used, device_yaml, when, k_c), encoding="utf-8")
         tmp.replace(out)
         print(f"wrote {out}: teleop run PROTOCOL --rig {out} --participant ID")
     figure = Path(args.figure) if args.figure else (out.with_name(out.stem + "_identify.png") if out else None)

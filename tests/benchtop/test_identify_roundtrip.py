@@ -128,3 +128,17 @@ def test_the_twin_reproduces_the_benchtop_accuracy_of_the_rig_it_came_from(ident
     recorded = json.loads(str(read_session(again).attrs.get("rig_sim_json", "{}")) or "{}")
     assert recorded, "the session file records the rig file's sim parameters"
     assert np.isfinite(_gauge_rms_nm(again))
+
+
+def test_identify_reports_the_same_k_c_as_teleop_analyze_of_the_loaded_cable_test(identified, capsys):
+    """(Added after the preregistered tests above.) The k_c line is the protocols' value for this rig."""
+    from app.analysis.command import run_analysis
+
+    _, _, files = identified
+    cable = next(f for f in files if "cable_loading" in f)
+    capsys.readouterr()
+    assert main(["identify", *files]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("k_c of Eq. 1"))
+    shown = float(line.split(": ")[1].split()[0])
+    record = run_analysis(cable, str(Path(cable).with_suffix("")) + "_analysis").summary["trials"][0]
+    assert shown == pytest.approx(record["benchtop"]["metrics"]["k_c_estimate_deg_per_nm"], abs=5e-5)

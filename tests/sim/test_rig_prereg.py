@@ -77,6 +77,8 @@ FULL = os.environ.get("TELEOP_PREREG_FULL") == "1"
 DURATION_S = 300.0 if FULL else 150.0
 ILC_LAST_S = 90.0
 RAMP_S = 0.5
+BENCH_RIG = ""
+"""A simulated rig file for `benchtop` (bench/rig_prereg.py --rig); empty: the built-in simulated rig."""
 
 
 def _walking_tests(protocol: str) -> list[TrialSpec]:
@@ -192,7 +194,8 @@ def benchtop(protocol: str, seed: int) -> dict:
     """`teleop run` of a shipped benchtop protocol, then the analysis; the trial's benchtop record."""
     out = Path(os.environ.get("TMPDIR", "/tmp")) / f"rig_prereg_{os.getpid()}" / f"{protocol}_{seed}"
     done = subprocess.run(
-        [sys.executable, "-m", "app", "run", str(ROOT / "protocols" / f"{protocol}.yaml"), "--backend", "sim",
+        [sys.executable, "-m", "app", "run", str(ROOT / "protocols" / f"{protocol}.yaml"),
+         *(["--rig", BENCH_RIG] if BENCH_RIG else ["--backend", "sim"]),
          "--out", str(out), "--seed", str(seed), "--participant", "bench", "--quiet"],
         cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]

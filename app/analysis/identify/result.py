@@ -79,11 +79,14 @@ def table(rows: list[Estimate]) -> str:
     return "\n".join(lines)
 
 
-def rig_text(rows: list[Estimate], name: str, sources: list[str], device: dict | None, when: str) -> str:
+def rig_text(rows: list[Estimate], name: str, sources: list[str], device: dict | None, when: str,
+             note: str = "") -> str:
     """The rig file of the identified simulated rig: `backend: sim`, the source rig's `device:` constants,
     and a `sim:` section with every estimate (a comment each: ± SE and the tests it came from)."""
     lines = [f"# A simulated rig identified by `teleop identify` ({when}) from the benchtop sessions:"]
     lines += [f"#   {s}" for s in sources]
+    if note:
+        lines.append(f"# {note}")
     lines += ["# Parameters not listed keep the simulated rig's own assumptions (docs/simulation.md).",
               f"#   teleop run PROTOCOL --rig {name}.yaml --participant ID", "",
               f"rig: {name}", f"description: simulated rig identified from {len(sources)} benchtop session file(s)",
