@@ -154,10 +154,9 @@ class InProcessControl(ControlLink):
         if self._backend is None:
             from app.devices.factory import make_backend
 
-            rig = self._rig
-            device = (self.device or cmd.spec.device) if rig is None else (self.device or rig.device)
+            device = self.device or cmd.spec.device  # the plan's device: the rig file's, as limited by the protocol
             self._backend = make_backend(self.config.backend, seed=self.config.seed, device=device,
-                                         fit=self.config.fit, rig=rig, draw_participant=True)
+                                         fit=self.config.fit, rig=self._rig, draw_participant=True)
             self._backend.open()
         self._stop = StopRequest()
         speed = self.speed
