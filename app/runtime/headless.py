@@ -96,7 +96,8 @@ def prepare(args: argparse.Namespace):
     setup = SessionSetup(participant=args.participant or "", protocol_path=args.protocol or "", out_dir=args.out,
                          toe_offset_deg=args.toe_offset_deg, height_m=args.height_m, wrist_side=args.wrist_side,
                          resume_path=args.resume or "", backend=args.backend, seed=args.seed,
-                         rig_device=rig.device if rig is not None else None)
+                         rig_device=rig.device if rig is not None else None,
+                         rig_path=rig.path if rig is not None else "")
     try:
         session = resolve(setup)
     except BadInput as err:

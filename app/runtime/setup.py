@@ -10,6 +10,7 @@ start dialog shows them). `open_recorder` then creates (or reopens) the session 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Protocol
@@ -186,6 +187,7 @@ def _resolve_resume(setup: SessionSetup) -> ResolvedSession:
     if plan.yaml_text != str(attrs["protocol_yaml"]):
         raise BadInput(f"resume: {proto_path} changed since the session started; restore it "
                        "(the original text is in the file's 'protocol_yaml' attribute) or start a new session")
+    _check_same_rig(setup, attrs)
     keys = [s.key for s in plan.trials]
     start = resume_point(info, keys)
     if start >= len(plan.trials):
@@ -199,6 +201,23 @@ def _resolve_resume(setup: SessionSetup) -> ResolvedSession:
                            {k: v for k, v in recorded.items() if k in keys},
                            checklist_json=str(attrs.get("checklist_json", "") or ""),
                            skipped_json=str(attrs.get("skipped_json", "") or ""))
+
+
+def _check_same_rig(setup: SessionSetup, attrs: Mapping[str, object]) -> None:
+    """A resume records into the file on the rig the session started on: the same backend and, for a
+    simulated rig, the same physics (its rig file's `sim:` values, `rig_sim_json`); otherwise BadInput."""
+    recorded_backend = str(attrs.get("backend", "") or "")
+    if recorded_backend and recorded_backend != setup.backend:
+        raise BadInput(f"resume: {setup.resume_path} was recorded on backend {recorded_backend!r}, this resume "
+                       f"runs {setup.backend!r}; resume with the rig file it started with"
+                       + (f" (--rig {attrs['rig_path']})" if attrs.get("rig_path") else ""))
+    recorded_sim = str(attrs.get("rig_sim_json", "") or "")
+    current_sim = rig_attrs(setup.rig_path).get("rig_sim_json", "") if setup.rig_path else ""
+    if recorded_sim != current_sim:
+        was = f"--rig {attrs['rig_path']}" if attrs.get("rig_path") else "no rig file"
+        raise BadInput(f"resume: {setup.resume_path} was recorded on a simulated rig with other physical "
+                       f"parameters ({was}: sim {recorded_sim or 'none'}; now: sim {current_sim or 'none'}); "
+                       "resume with the rig file it started with (its text is the file's rig_yaml attribute)")
 
 
 RECORDER_OPTIONS = {"write_interval_s": 0.1, "max_block_rows": 4000}
