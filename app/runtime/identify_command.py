@@ -39,7 +39,15 @@ USABLE = ("completed", "aborted", "interrupted")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="teleop identify", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="teleop identify",
+        description="The simulated rig's physical parameters (strain gauges, drive, Bowden cable, drum servo) "
+                    "fitted to a rig's benchtop session files: a table with standard errors, the rig's k_c of "
+                    "Eq. 1, and with --out a rig file of a simulated rig that `teleop run --rig` and "
+                    "`teleop gui --rig` simulate.",
+        epilog="Record on the rig: protocols/benchtop_cable_loading.yaml, benchtop_ankle_torque_accuracy.yaml "
+               "(gauges, cable, drive) and benchtop_ankle_position.yaml (drum servo). Exit 0 identified, 2 bad "
+               "input. Models and resolution: docs/simulation.md, 'Identified, not copied'.")
     p.add_argument("sessions", nargs="+", metavar="SESSION.h5", help="benchtop session files of one rig")
     p.add_argument("--out", default=None, metavar="RIG.yaml",
                    help="write the identified simulated rig's rig file (backend: sim, with a sim: section)")
