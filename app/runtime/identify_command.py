@@ -123,7 +123,7 @@ def identify_main(argv: list[str]) -> int:
                 continue
             try:
                 if info.mode == Mode.ANKLE_TORQUE_ACCURACY:
-                    loads.append(step_means(path, info, LOAD_READS))
+                    loads.append(step_means(path, info, LOAD_READS, ("motor_angle_deg", "benchtop_measured")))
                 elif info.mode == Mode.ANKLE_POSITION_RESPONSE:
                     sweeps.append((path, info))
                 else:

@@ -111,3 +111,16 @@ def test_teleop_identify_names_the_tests_to_record_when_a_file_has_none_it_uses(
     assert main(["identify", str(session)]) == 2
     err = capsys.readouterr().err
     assert "no usable benchtop trial" in err and "benchtop_cable_loading" in err
+
+
+def test_the_band_runs_along_the_path_so_a_drive_that_overshoots_ends_inside_it():
+    """The drum moved 0.3° and back to 0.25° on the way to a step: along the path the band's state ends
+    at w − 0.05 = 0.05; the step ends alone (0 → 0.25) would put it on the edge, 0.1."""
+    from app.analysis.identify.cable import band_at_steps
+
+    tau = [10.0, 10.0, 10.0]
+    along = band_at_steps([0.0, 0.3, 0.25], tau, [0, 2], c=0.05, mu_beta=0.2, half_play=0.0, taut_nm=5.0)
+    ends = band_sequence(np.array([0.0, 0.25]), np.array([10.0, 10.0]), c=0.05, mu_beta=0.2, half_play=0.0,
+                         taut_nm=5.0)
+    assert along == pytest.approx([0.0, 0.05])
+    assert ends == pytest.approx([0.0, 0.1])

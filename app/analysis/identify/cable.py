@@ -8,8 +8,11 @@ known load (N·m, the cable's torque at the digit in steady state):
 - cable: z = (r_pm/r_d)·θ − ψ = −ψ0 + D + c·τ + s_b·(1 − e^{−τ/τ_b}), ψ the digit encoder, c = 1/k the
   linear cable (digit ° per N·m), s_b and τ_b the strands' bedding stretch, ψ0 the calibration pose;
 - conduit: D = u − p, the drive point p lagging the drum's pay-out u within the band ±w,
-  w = μβ·c·τ + h_p·max(0, 1 − τ/τ_t) (capstan friction, slack taken up by tension); per step
-  D_k = clamp(D_{k−1} + Δu_k, −w_k, w_k), from D = 0 when the session starts.
+  w = μβ·c·τ + h_p·max(0, 1 − τ/τ_t) (capstan friction, slack taken up by tension):
+  D ← clamp(D + Δu, −w, w), from D = 0 when the session starts, run along the recorded path of u and
+  τ (decimated to 100 Hz, the transitions between steps included: the drive's own transient moves the
+  drum back and forth as a load changes, and a band's state depends on the way there; from the step
+  means alone μβ came out 13–18 % low on the simulated rig).
 
 c, s_b, μβ and h_p are fitted (nonlinear least squares, ψ0 per digit and file); τ_b and τ_t are held
 at the simulated rig's assumptions (the tests' 10 N·m and 3 N·m steps cannot separate them from s_b
@@ -61,16 +64,50 @@ def band_sequence(du: np.ndarray, load_nm: np.ndarray, c: float, mu_beta: float,
     return out
 
 
+def _band_path(s: StepMeans, drum_per_digit: float) -> tuple[list[list[float]], list[float], list[int]]:
+    """(u per digit, τ, the index of each step) along the recorded path, or along the step means."""
+    src = s.path if s.path is not None else {**s.means, "step_index": np.arange(len(s.values))}
+    u = np.asarray(src["motor_angle_deg"], dtype=float) / drum_per_digit
+    return ([u[:, i].tolist() for i in range(3)], np.asarray(src["benchtop_measured"], dtype=float).tolist(),
+            [int(k) for k in src["step_index"]])
+
+
+def band_at_steps(u: list[float], tau: list[float], steps: list[int], c: float, mu_beta: float, half_play: float,
+                  taut_nm: float) -> np.ndarray:
+    """D at each step's index, the band run along the whole path (u, τ: one digit's, plain lists)."""
+    at = np.empty(len(steps))
+    want = dict.fromkeys(steps)
+    d = 0.0
+    prev = u[0]
+    a = mu_beta * c
+    inv_taut = 1.0 / taut_nm
+    for k in range(len(u)):
+        x = tau[k]
+        slack = 1.0 - x * inv_taut
+        w = a * x + (half_play * slack if slack > 0.0 else 0.0)
+        d += u[k] - prev
+        prev = u[k]
+        if d > w:
+            d = w
+        elif d < -w:
+            d = -w
+        if k in want:
+            want[k] = d
+    for j, k in enumerate(steps):
+        at[j] = want[k]
+    return at
+
+
 def model_z(fit: CableFit, steps: StepMeans, file_index: int, drum_per_digit: float) -> np.ndarray:
     """The fitted model's z = (r_pm/r_d)·θ − ψ of each step and digit (shape (steps, 3)), for drawing."""
     tau = steps.means["benchtop_measured"]
-    u = steps.means["motor_angle_deg"] / drum_per_digit
-    du = np.diff(u, axis=0, prepend=u[:1])
     c = fit.cable_compliance_deg_per_nm
     bed = fit.bedding_stretch_deg * (1.0 - np.exp(-np.maximum(tau, 0.0) / fit.bedding_torque_nm))
-    out = np.empty_like(u)
+    u_path, tau_path, idx = _band_path(steps, drum_per_digit)
+    out = np.empty((len(tau), 3))
     for i in range(3):
-        d = band_sequence(du[:, i], tau, c, fit.capstan_mu_beta, fit.play_half_width_deg, fit.taut_torque_nm)
+        d = band_at_steps(u_path[i], tau_path, idx, c, fit.capstan_mu_beta, fit.play_half_width_deg,
+                          fit.taut_torque_nm)
         out[:, i] = -fit.calibration_deg[file_index][i] + d + c * tau + bed
     return out
 
@@ -100,19 +137,17 @@ def fit_cable(steps: list[StepMeans], drum_per_digit: float, bedding_torque_nm: 
     cs, cs_se = fit_drive(steps)
     seqs = []
     for s in steps:
-        theta = s.means["motor_angle_deg"]
-        u = theta / drum_per_digit
-        du = np.diff(u, axis=0, prepend=u[:1])
-        seqs.append((s.means["benchtop_measured"], u - s.means["digit_angle_deg"], du))
+        u = s.means["motor_angle_deg"] / drum_per_digit
+        seqs.append((s.means["benchtop_measured"], u - s.means["digit_angle_deg"], _band_path(s, drum_per_digit)))
     n_off = 3 * len(steps)
 
     def residuals(x: np.ndarray) -> np.ndarray:
         c, sb, mb, hp = x[:4]
         out = []
-        for f, (tau, z, du) in enumerate(seqs):
+        for f, (tau, z, (u_path, tau_path, idx)) in enumerate(seqs):
             bed = sb * (1.0 - np.exp(-np.maximum(tau, 0.0) / bedding_torque_nm))
             for i in range(3):
-                d = band_sequence(du[:, i], tau, c, mb, hp, taut_torque_nm)
+                d = band_at_steps(u_path[i], tau_path, idx, c, mb, hp, taut_torque_nm)
                 out.append(z[:, i] - (-x[4 + 3 * f + i] + d + c * tau + bed))
         return np.concatenate(out)
 

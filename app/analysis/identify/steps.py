@@ -21,16 +21,25 @@ class StepMeans:
     directions: tuple[str, ...]
     means: dict[str, np.ndarray]
     sds: dict[str, np.ndarray]
+    path: dict[str, np.ndarray] | None = None
+    """The recorded signals `path_names` decimated to `PATH_HZ` over the whole trial (the transitions
+    between steps included: a band or play operator's state depends on the way there), with
+    `path["step_index"]` the path sample at each step's window end; None when not asked for."""
 
 
-def step_means(path: str, info: TrialInfo, names: tuple[str, ...]) -> StepMeans:
-    """The steady-state means of `names` per step of the trial's `benchtop_json` segments.
+PATH_HZ = 100.0
+"""Rate of the decimated path (the load ramps between steps take ~0.5 s; the drive's transients 0.1–0.3 s)."""
+
+
+def step_means(path: str, info: TrialInfo, names: tuple[str, ...], path_names: tuple[str, ...] = ()) -> StepMeans:
+    """The steady-state means of `names` per step of the trial's `benchtop_json` segments (and, for
+    `path_names`, their decimated path through the whole trial).
 
     Raises ValueError naming the trial when it is not a steps test or a step holds too few rows."""
     test = json.loads(info.benchtop_json) if info.benchtop_json else {}
     if test.get("kind") != "steps" or not test.get("segments"):
         raise ValueError(f"{path}: trial {info.key} is not a benchtop steps test (no steady steps to average)")
-    sig = read_signals(path, info, names)
+    sig = read_signals(path, info, tuple(dict.fromkeys(names + path_names)))
     t = sig.time_s
     data = {k: np.asarray(v, dtype=float) for k, v in sig.signals.items()}
     avg = float(test["average_last_s"])
@@ -49,5 +58,13 @@ def step_means(path: str, info: TrialInfo, names: tuple[str, ...]) -> StepMeans:
     if len(values) < 3:
         raise ValueError(f"{path}: trial {info.key} has {len(values)} steady steps; at least 3 are needed "
                          f"(status {info.status})")
+    trace = None
+    if path_names:
+        stride = max(1, round(1.0 / (PATH_HZ * float(np.median(np.diff(t))))) if t.size > 1 else 1)
+        ends = [seg["end_s"] for seg in test["segments"][:len(values)]]
+        last = np.searchsorted(t, ends, side="left") - 1  # each window's last row
+        keep = np.union1d(np.arange(0, t.size, stride), last)
+        trace = {k: data[k][keep] for k in path_names}
+        trace["step_index"] = np.searchsorted(keep, last)
     return StepMeans(info.key, np.asarray(values), tuple(directions),
-                     {k: np.asarray(v) for k, v in means.items()}, {k: np.asarray(v) for k, v in sds.items()})
+                     {k: np.asarray(v) for k, v in means.items()}, {k: np.asarray(v) for k, v in sds.items()}, trace)
