@@ -4,7 +4,8 @@ The same code as `teleop analyze` (`walking.prepare` and `walking.analyse`, pape
 RMS wrist error and ankle error (angle in position control, torque as % of the maximum in torque
 control) over the usable cycles of the trial's last 30 s — all of them, since the equal cycle count
 across trials is only known once the session is analysed, so `teleop analyze` may use fewer. Plus
-the counts the experimenter checks: gait cycles (heel strikes recorded), late ticks, safety events.
+the counts the experimenter checks: gait cycles (heel strikes recorded; not on a benchtop trial, whose
+heel loads are no steps), late ticks, safety events.
 A trial `teleop analyze` would exclude says why (`note`), with the counts still given.
 """
 
@@ -14,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 from app.analysis import walking
+from app.analysis.benchtop import is_benchtop
 from app.analysis.session import MARKED_BAD
 from app.analysis.stats import Thresholds
 from app.recording.reader import SessionFileError, TrialInfo
@@ -37,6 +39,8 @@ class TrialCheck:
     """Torque control: mean per-cycle RMS ankle torque error, % of the maximum torque."""
     note: str = ""
     """Why there are no errors (not a walking trial, too short, marked bad …); empty when computed."""
+    counts_cycles: bool = True
+    """False for a benchtop trial: its loads on the heel are no steps, so no cycle count is shown."""
 
     def text(self) -> str:
         """One line for the tree: `wrist 2.1° · ankle 1.3° · 24 cycles · 0 late · 1 safety`."""
@@ -48,7 +52,8 @@ class TrialCheck:
             if math.isfinite(self.ankle_torque_pct):
                 parts.append(f"torque {self.ankle_torque_pct:.1f} %")
             parts.append(f"({self.cycles_used} in last 30 s)")
-        parts.append(f"{self.heel_strikes} cycle{'' if self.heel_strikes == 1 else 's'}")
+        if self.counts_cycles:
+            parts.append(f"{self.heel_strikes} cycle{'' if self.heel_strikes == 1 else 's'}")
         parts.append(f"{self.late_ticks} late")
         parts.append(f"{self.safety_events} safety")
         line = " · ".join(parts)
@@ -62,7 +67,8 @@ def check_trial(path: str, info: TrialInfo, thresholds: Thresholds | None = None
     if info.bad_reason:
         return TrialCheck(**base, note=f"{MARKED_BAD}: {info.bad_reason}")
     if not walking.is_walking(info):
-        return TrialCheck(**base, note=f"no error figures for a {info.posture or 'non-walking'} trial")
+        return TrialCheck(**base, note=f"no error figures for a {info.posture or 'non-walking'} trial",
+                          counts_cycles=not is_benchtop(info))
     try:
         p = walking.prepare(path, info)
     except SessionFileError as exc:
