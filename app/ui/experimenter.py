@@ -10,6 +10,7 @@ the run) clicked in the tree; Notes write to the selected trial (`trial_review.p
 from __future__ import annotations
 
 import contextlib
+from pathlib import Path
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QCloseEvent
@@ -68,7 +69,9 @@ class ExperimenterWindow(QMainWindow):
         self.done_banner = QLabel("")
         self.done_banner.setStyleSheet(theme.DONE_STYLE)
         self.done_banner.hide()
-        self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · "
+        rig_path = r.session.setup.rig_path
+        rig = f"rig <b>{Path(rig_path).stem}</b>" if rig_path else f"rig <b>{r.session.setup.backend}</b> (built-in)"
+        self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · {rig} · "
                              f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.header.setWordWrap(True)

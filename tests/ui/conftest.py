@@ -50,11 +50,12 @@ def open_gui(qtbot, tmp_path):
     made = []
 
     def _open(speed: float = 8.0, autostart: bool = False, resume: str = "", link=None, seed: int = 0,
-              protocol: Path = SHORT, countdown_s: float | None = None):
+              protocol: Path = SHORT, countdown_s: float | None = None, rig: str = ""):
         session = resolve(SessionSetup(participant="T01", protocol_path=str(protocol), out_dir=str(tmp_path),
-                                       speed=speed, seed=seed, resume_path=resume))
+                                       speed=speed, seed=seed, resume_path=resume, rig_path=rig))
         if link is None:
-            link = InProcessControl(ControlConfig(seed=session.seed, fit=session.fit, speed=speed))
+            link = InProcessControl(ControlConfig(seed=session.seed, fit=session.fit, speed=speed,
+                                                  rig=session.setup.rig_path))
         gui = build_gui(session, link, autostart=autostart, autostart_gap_ms=10, countdown_s=countdown_s)
         made.append(gui)
         gui.runner.begin()
