@@ -18,9 +18,12 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import sys
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import TypeVar
 
+import numpy as np
 import yaml
 
 from app.analysis.identify.cable import fit_cable
@@ -36,6 +39,7 @@ from app.recording.reader import SessionFileError, TrialInfo, read_session
 EXIT_OK, EXIT_BAD_INPUT = 0, 2
 LOAD_READS = ("benchtop_measured", "digit_torque_nm", "motor_angle_cmd_deg", "motor_angle_deg", "digit_angle_deg")
 USABLE = ("completed", "aborted", "interrupted")
+T = TypeVar("T")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -75,8 +79,6 @@ def _device(attrs: dict) -> tuple[DeviceParams, dict | None]:
 def _k_c(loads: list[StepMeans], device: DeviceParams) -> str:
     """The controller's k_c of Eq. 1 for this rig (app/analysis/cable.py) from the steps trials of the widest
     load range (the loaded-cable test's, the same steps `teleop analyze` fits), as a line."""
-    import numpy as np
-
     from app.analysis.cable import estimate_k_c
 
     if not loads:
@@ -92,6 +94,15 @@ def _k_c(loads: list[StepMeans], device: DeviceParams) -> str:
         return f"k_c of Eq. 1 not estimated: {exc}"
     return (f"k_c of Eq. 1 for this rig (the protocols' gains.k_c_deg_per_nm): {fit.k_c_deg_per_nm:.4f} drum °/N·m "
             f"(heel {fit.slope_deg_per_nm[0]:.4f}, toes {fit.slope_deg_per_nm[1]:.4f}, {fit.slope_deg_per_nm[2]:.4f})")
+
+
+def _fit(what: str, fit: Callable[[], T]) -> T | None:
+    """The fit, or None with the reason on stderr (the other fits still run)."""
+    try:
+        return fit()
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        print(f"teleop identify: {what} not identified: {exc}", file=sys.stderr)
+        return None
 
 
 def _default(sim: SimParams, group: str, name: str) -> float | None:
@@ -128,8 +139,8 @@ def identify_main(argv: list[str]) -> int:
                     sweeps.append((path, info))
                 else:
                     continue
-            except ValueError as exc:
-                print(f"teleop identify: skipped: {exc}", file=sys.stderr)
+            except (ValueError, KeyError, SessionFileError) as exc:
+                print(f"teleop identify: skipped {path} [{info.key}]: {exc}", file=sys.stderr)
                 continue
             used.append(f"{path} [{info.key}, {info.status}]")
     if not used:
@@ -139,10 +150,11 @@ def identify_main(argv: list[str]) -> int:
         return EXIT_BAD_INPUT
     sim = SimParams()
     pros = sim.prosthesis
-    gauges = fit_gauges(loads) if loads else None
-    cable = fit_cable(loads, device.drum_per_digit, pros.cable_bedding_torque_nm, pros.bowden_play_taut_nm) if loads else None
-    points = measured_response(*sweeps[0]) if sweeps else None
-    servo = fit_servo(*points, pros.servo_damping_ratio) if points else None
+    gauges = _fit("gauges", lambda: fit_gauges(loads)) if loads else None
+    cable = _fit("cable", lambda: fit_cable(loads, device.drum_per_digit, pros.cable_bedding_torque_nm,
+                                            pros.bowden_play_taut_nm)) if loads else None
+    points = _fit("drum servo", lambda: measured_response(*sweeps[0])) if sweeps else None
+    servo = _fit("drum servo", lambda: fit_servo(*points, pros.servo_damping_ratio)) if points else None
     rows = [replace(r, default=_default(sim, r.group, r.name)) for r in estimates(gauges, cable, servo, device)]
     print(f"identified from {len(used)} benchtop trial(s):")
     for u in used:
@@ -154,7 +166,8 @@ def identify_main(argv: list[str]) -> int:
     missing = [name for name, fit in (("gauges and cable (benchtop_cable_loading / benchtop_ankle_torque_accuracy)",
                                        gauges), ("drum servo (benchtop_ankle_position)", servo)) if fit is None]
     for m in missing:
-        print(f"not identified (no trial): {m}; the simulated rig keeps its assumptions")
+        print(f"not identified: {m} (no usable trial, or its fit failed: see above); the simulated rig keeps "
+              "its assumptions")
     if out is not None:
         when = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
         out.parent.mkdir(parents=True, exist_ok=True)

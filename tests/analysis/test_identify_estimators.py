@@ -124,3 +124,28 @@ def test_the_band_runs_along_the_path_so_a_drive_that_overshoots_ends_inside_it(
                          taut_nm=5.0)
     assert along == pytest.approx([0.0, 0.05])
     assert ends == pytest.approx([0.0, 0.1])
+
+
+def test_a_sweep_aborted_early_leaves_the_servo_unidentified_and_the_gauges_identified(tmp_path, capsys):
+    """A sweep stopped after two of its 3 s segments (its committed rows cut, as an abort leaves them):
+    the servo is not identified and says why; the known-torque trial is identified all the same."""
+    from pathlib import Path
+
+    import h5py
+
+    root = Path(__file__).resolve().parents[2]
+    for name in ("benchtop_ankle_position", "benchtop_ankle_torque_accuracy"):
+        assert main(["run", str(root / "protocols" / f"{name}.yaml"), "--backend", "sim", "--participant", "B",
+                     "--out", str(tmp_path), "--quiet"]) == 0
+    (sweep,) = tmp_path.glob("*ankle_position*.h5")
+    with h5py.File(sweep, "r+") as f:
+        (g,) = f["trials"].values()
+        g.attrs["n_rows"] = 7000  # 1 s lead-in + two 3 s segments
+        g.attrs["status"] = "aborted"
+    capsys.readouterr()
+    assert main(["identify", *map(str, sorted(tmp_path.glob("*.h5")))]) == 0
+    out = capsys.readouterr()
+    assert "strain_gauge_hysteresis_fraction" in out.out
+    assert "servo_natural_frequency_hz" not in out.out
+    assert "not identified: drum servo" in out.out and "drum servo not identified" in out.err
+    assert "whole sweep segments" in out.err
