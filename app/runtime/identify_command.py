@@ -96,6 +96,19 @@ def _k_c(loads: list[StepMeans], device: DeviceParams) -> str:
             f"(heel {fit.slope_deg_per_nm[0]:.4f}, toes {fit.slope_deg_per_nm[1]:.4f}, {fit.slope_deg_per_nm[2]:.4f})")
 
 
+def _known_torques(steps: StepMeans, path: str) -> StepMeans:
+    """The steps with their known torques: `benchtop_measured` (the rig's load cell on aux), or, when the
+    rig recorded none (NaN: no load cell, masses hung by hand), the protocol's step values
+    (`benchtop_reference`), said on stderr."""
+    if np.all(np.isfinite(steps.means["benchtop_measured"])):
+        return steps
+    print(f"teleop identify: {path} [{steps.trial}]: no known torque recorded (benchtop_measured is NaN); "
+          "taking the protocol's step values (benchtop_reference) as the torques applied", file=sys.stderr)
+    means = {**steps.means, "benchtop_measured": steps.means["benchtop_reference"]}
+    path_ = None if steps.path is None else {**steps.path, "benchtop_measured": steps.path["benchtop_reference"]}
+    return replace(steps, means=means, path=path_)
+
+
 def _fit(what: str, fit: Callable[[], T]) -> T | None:
     """The fit, or None with the reason on stderr (the other fits still run)."""
     try:
@@ -134,7 +147,9 @@ def identify_main(argv: list[str]) -> int:
                 continue
             try:
                 if info.mode == Mode.ANKLE_TORQUE_ACCURACY:
-                    loads.append(step_means(path, info, LOAD_READS, ("motor_angle_deg", "benchtop_measured")))
+                    loads.append(_known_torques(step_means(path, info, LOAD_READS + ("benchtop_reference",),
+                                                           ("motor_angle_deg", "benchtop_measured",
+                                                            "benchtop_reference")), path))
                 elif info.mode == Mode.ANKLE_POSITION_RESPONSE:
                     sweeps.append((path, info))
                 else:

@@ -149,3 +149,35 @@ def test_a_sweep_aborted_early_leaves_the_servo_unidentified_and_the_gauges_iden
     assert "servo_natural_frequency_hz" not in out.out
     assert "not identified: drum servo" in out.out and "drum servo not identified" in out.err
     assert "whole sweep segments" in out.err
+
+
+def test_without_a_load_cell_the_protocols_step_values_are_the_known_torques(tmp_path, capsys):
+    """A rig that records no known torque (benchtop_measured NaN: masses hung by hand, no load cell on
+    aux) is identified from the protocol's step values, and says so; on the simulated rig, whose loads
+    settle on the step values, the estimates agree with the load cell's within a thousandth."""
+    import shutil
+    from pathlib import Path
+
+    import h5py
+
+    root = Path(__file__).resolve().parents[2]
+    assert main(["run", str(root / "protocols" / "benchtop_cable_loading.yaml"), "--backend", "sim",
+                 "--participant", "B", "--out", str(tmp_path), "--quiet", "--seed", "2"]) == 0
+    (cell,) = tmp_path.glob("*.h5")
+    by_hand = tmp_path / "by_hand.h5"
+    shutil.copy(cell, by_hand)
+    with h5py.File(by_hand, "r+") as f:
+        (g,) = f["trials"].values()
+        g["benchtop_measured"][...] = np.nan
+
+    def eta(path: Path) -> tuple[float, str]:
+        capsys.readouterr()
+        assert main(["identify", str(path)]) == 0
+        out = capsys.readouterr()
+        line = next(x for x in out.out.splitlines() if x.startswith("sensors.strain_gauge_hysteresis_fraction"))
+        return float(line.split()[1]), out.err
+
+    with_cell, err_cell = eta(cell)
+    without, err = eta(by_hand)
+    assert "benchtop_reference" in err and "benchtop_reference" not in err_cell
+    assert without == pytest.approx(with_cell, abs=1e-3)
