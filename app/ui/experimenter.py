@@ -10,7 +10,6 @@ the run) clicked in the tree; Notes write to the selected trial (`trial_review.p
 from __future__ import annotations
 
 import contextlib
-from pathlib import Path
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QCloseEvent
@@ -32,7 +31,7 @@ from app.ui.checklist import ask_checklist
 from app.ui.keys import EscapeFilter, NotesFocus, add_shortcuts
 from app.ui.live_plots import LivePlots
 from app.ui.runner import SessionRunner
-from app.ui.session_bar import SessionBar
+from app.ui.session_bar import SessionBar, header_text
 from app.ui.session_tree import SessionTree
 from app.ui.status_panel import StatusPanel
 
@@ -69,10 +68,9 @@ class ExperimenterWindow(QMainWindow):
         self.done_banner = QLabel("")
         self.done_banner.setStyleSheet(theme.DONE_STYLE)
         self.done_banner.hide()
-        rig_path = r.session.setup.rig_path
-        rig = f"rig <b>{Path(rig_path).stem}</b>" if rig_path else f"rig <b>{r.session.setup.backend}</b> (built-in)"
-        self.header = QLabel(f"<b>{r.session.participant}</b> · protocol <b>{r.plan.name}</b> · {rig} · "
-                             f"file {r.recorder.path}" + (" · resumed" if r.session.resuming else ""))
+        setup = r.session.setup
+        self.header = QLabel(header_text(r.session.participant, r.plan.name, setup.rig_path, setup.backend,
+                                         str(r.recorder.path), r.session.resuming))
         self.header.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.header.setWordWrap(True)
         self.notice = QLabel("")

@@ -1,5 +1,6 @@
-"""The session at a glance, above the tree: a clock since the session opened, whether the file is
-being written, and the free space on its disk against what the trials left need.
+"""The session at a glance, above the tree: who, which protocol, which rig and which file (`header_text`),
+a clock since the session opened, whether the file is being written, and the free space on its disk
+against what the trials left need.
 
 Updated once a second (`tick`); free space is read every `DISK_EVERY_S` (a statvfs call).
 """
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 from PySide6.QtCore import QTimer
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QWidget
@@ -15,6 +17,13 @@ from PySide6.QtWidgets import QHBoxLayout, QLabel, QWidget
 from app.recording import diskspace
 
 DISK_EVERY_S = 5.0
+
+
+def header_text(participant: str, protocol: str, rig_path: str, backend: str, file: str, resumed: bool) -> str:
+    """The header line: participant · protocol · the rig (its rig file's name, or the built-in one) · file."""
+    rig = f"rig <b>{Path(rig_path).stem}</b>" if rig_path else f"rig <b>{backend}</b> (built-in)"
+    return (f"<b>{participant}</b> · protocol <b>{protocol}</b> · {rig} · file {file}"
+            + (" · resumed" if resumed else ""))
 REC_STYLE = "QLabel { color: white; background: #c62828; border-radius: 4px; padding: 2px 8px; font-weight: bold; }"
 IDLE_STYLE = "QLabel { color: #2e7d32; padding: 2px 8px; }"
 BAD_STYLE = "QLabel { color: white; background: #6d0000; border-radius: 4px; padding: 2px 8px; font-weight: bold; }"
