@@ -181,3 +181,16 @@ def test_without_a_load_cell_the_protocols_step_values_are_the_known_torques(tmp
     without, err = eta(by_hand)
     assert "benchtop_reference" in err and "benchtop_reference" not in err_cell
     assert without == pytest.approx(with_cell, abs=1e-3)
+
+
+def test_the_gauges_play_runs_along_a_load_that_overshoots():
+    """A load that overshoots to 12 N·m on its way to 10: along the path the play keeps 12·(1 − η) = 9.6
+    (inside 10 ± 2); from the step values alone it would read 10·(1 − η) = 8."""
+    from app.analysis.identify.gauges import play_at_steps
+
+    values = np.array([0.0, 10.0])
+    steps = StepMeans("synthetic/overshoot", values, ("loading", "loading"),
+                      {"benchtop_measured": values}, {},
+                      path={"benchtop_measured": np.array([0.0, 12.0, 10.0]), "step_index": np.array([0, 2])})
+    assert play_at_steps(steps, 0.2) == pytest.approx([0.0, 9.6])
+    assert play_sequence(values, 0.2) == pytest.approx([0.0, 8.0])

@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from app.analysis.identify.cable import CableFit, model_z
-from app.analysis.identify.gauges import GaugeFit, play_sequence
+from app.analysis.identify.gauges import GaugeFit, play_at_steps
 from app.analysis.identify.servo import ServoFit, servo_response
 from app.analysis.identify.steps import StepMeans
 
@@ -24,7 +24,7 @@ def identify_figure(loads: list[StepMeans], gauges: GaugeFit | None, cable: Cabl
     if gauges is not None and loads:
         for f, s in enumerate(loads):
             tau = s.means["benchtop_measured"]
-            p = play_sequence(tau, gauges.hysteresis_fraction)
+            p = play_at_steps(s, gauges.hysteresis_fraction)
             for i in range(3):
                 ax_g.plot(tau, s.means["digit_torque_nm"][:, i] - tau, "o", ms=3, color=COLOURS[i],
                           label=DIGIT_NAMES[i] if f == 0 else None)

@@ -5,7 +5,8 @@ Model (the simulated rig's, app/devices/sim/sensors.py): the gauge reads g·P + 
 operator of the true load τ of half-width η·|τ| (on loading it reads up to η·τ low, on unloading up
 to η·τ high), started at P = 0 with the session (the gauges are tared unloaded). Per steady step the
 load is the known torque; the recursion P_k = clamp(P_{k−1}, τ_k − η|τ_k|, τ_k + η|τ_k|) is exact for
-the step sequence when each step's load settles monotonically. For each η the gains g (per digit,
+the step sequence when each step's load settles monotonically, and it is run along the recorded path
+of the known torque (100 Hz) when the steps carry one, so a load that overshoots is followed. For each η the gains g (per digit,
 the same gauges in every file) and offsets o (per digit and file: each session is tared anew) are
 solved linearly; η is the minimum of the summed squared error over [0, 0.45]."""
 
@@ -44,12 +45,20 @@ def play_sequence(load_nm: np.ndarray, eta: float) -> np.ndarray:
     return out
 
 
+def play_at_steps(s: StepMeans, eta: float) -> np.ndarray:
+    """P at each step: the play operator run along the recorded path of the known torque when there is one
+    (a load that overshoots on its way pushes the operator further than its step value), else over the steps."""
+    if s.path is None:
+        return play_sequence(s.means["benchtop_measured"], eta)
+    return play_sequence(np.asarray(s.path["benchtop_measured"], dtype=float), eta)[s.path["step_index"]]
+
+
 def _design(steps: list[StepMeans], eta: float) -> tuple[np.ndarray, np.ndarray]:
     """Rows (file f, step k, digit i): reading = g_i·P_fk + o_fi; columns g_0..g_2, then o per file and digit."""
     n_files = len(steps)
     rows, ys = [], []
     for f, s in enumerate(steps):
-        p = play_sequence(s.means["benchtop_measured"], eta)
+        p = play_at_steps(s, eta)
         reading = s.means["digit_torque_nm"]
         for i in range(3):
             for k in range(len(p)):
