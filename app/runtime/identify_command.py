@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import re
 import sys
 from collections.abc import Callable
 from dataclasses import replace
@@ -33,6 +34,7 @@ from app.analysis.identify.servo import fit_servo, measured_response
 from app.analysis.identify.steps import StepMeans, step_means
 from app.core.params import DeviceParams
 from app.core.vocabulary import Mode
+from app.devices.rig_file import RIG_ID_MAX
 from app.devices.sim.params import SimParams
 from app.recording.reader import SessionFileError, TrialInfo, read_session
 
@@ -55,7 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("sessions", nargs="+", metavar="SESSION.h5", help="benchtop session files of one rig")
     p.add_argument("--out", default=None, metavar="RIG.yaml",
                    help="write the identified simulated rig's rig file (backend: sim, with a sim: section)")
-    p.add_argument("--name", default=None, help="the rig's name in that file (default: the file's stem)")
+    p.add_argument("--name", default=None,
+                   help="the rig's name in that file (default: the file's stem; ASCII, at most 32 characters)")
     p.add_argument("--figure", default=None, metavar="PNG",
                    help="draw the fits (default with --out: <out stem>_identify.png beside it)")
     p.add_argument("--force", action="store_true", help="replace --out if it exists")
@@ -187,7 +190,8 @@ def identify_main(argv: list[str]) -> int:
         when = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = out.with_name(out.name + ".tmp")
-        tmp.write_text(rig_text(rows, args.name or out.stem, used, device_yaml, when, k_c), encoding="utf-8")
+        name = re.sub(r"[^A-Za-z0-9_.-]+", "-", args.name or out.stem).strip("-")[:RIG_ID_MAX] or "identified"
+        tmp.write_text(rig_text(rows, name, used, device_yaml, when, k_c), encoding="utf-8")
         tmp.replace(out)
         print(f"wrote {out}: teleop run PROTOCOL --rig {out} --participant ID")
     figure = Path(args.figure) if args.figure else (out.with_name(out.stem + "_identify.png") if out else None)

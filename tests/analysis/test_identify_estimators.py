@@ -194,3 +194,22 @@ def test_the_gauges_play_runs_along_a_load_that_overshoots():
                       path={"benchtop_measured": np.array([0.0, 12.0, 10.0]), "step_index": np.array([0, 2])})
     assert play_at_steps(steps, 0.2) == pytest.approx([0.0, 9.6])
     assert play_sequence(values, 0.2) == pytest.approx([0.0, 8.0])
+
+
+def test_the_twins_name_is_a_valid_rig_name_whatever_the_file_is_called(tmp_path, capsys):
+    """A rig's name is 1–32 ASCII characters (the handshake's identity): a long or non-ASCII file name
+    still gives a twin that `teleop rig check` accepts (before, the stem was written as it was)."""
+    from pathlib import Path
+
+    import yaml
+
+    root = Path(__file__).resolve().parents[2]
+    assert main(["run", str(root / "protocols" / "benchtop_cable_loading.yaml"), "--backend", "sim",
+                 "--participant", "B", "--out", str(tmp_path), "--quiet"]) == 0
+    (session,) = tmp_path.glob("*.h5")
+    out = tmp_path / "Prüfstand Zwilling des Labors, Dezember 2026.yaml"
+    assert main(["identify", str(session), "--out", str(out)]) == 0
+    name = yaml.safe_load(out.read_text(encoding="utf-8"))["rig"]
+    assert name.isascii() and 1 <= len(name) <= 32
+    capsys.readouterr()
+    assert main(["rig", "check", str(out)]) == 0
