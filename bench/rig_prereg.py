@@ -3,6 +3,7 @@ and measures as the test file, for hold-out seeds the file's own parametrization
 
     python bench/rig_prereg.py [--seeds 51,52,53] [--bench-seeds 51,52]
     python bench/rig_prereg.py --rig TWIN.yaml --k-c K [--seeds ...]   # on a rig identified by teleop identify
+    python bench/rig_prereg.py [--rig TWIN.yaml] --k-c-sweep 0.12,0.15,0.18 --seeds 31   # which k_c walking wants
 
 TELEOP_PREREG_FULL=1 for the paper's 300 s trials (the test file's switch). Compiled build advised.
 With --rig (a `backend: sim` rig file with a `sim:` section, e.g. what `teleop identify` writes from a
@@ -53,6 +54,22 @@ def on_rig(path: str, k_c: float | None) -> None:
     print(f"rig {rig.name} ({path}): {dict(rig.sim_overrides)}; k_c {k_c if k_c is not None else 'as the protocols'}")
 
 
+def k_c_sweep(values: list[float], seed: int) -> int:
+    """Day-2 testing trial 0 at each k_c: which k_c walking wants, against the one the benchtop gave."""
+    import dataclasses
+
+    trials = rp._walking_tests
+    for k_c in values:
+        rp._walking_tests = lambda protocol, k=k_c: [  # noqa: E731 - the file's trials with this k_c
+            dataclasses.replace(t, gains=dataclasses.replace(t.gains, k_c_deg_per_nm=k)) for t in trials(protocol)]
+        rp.ankle_errors.cache_clear()
+        before, last = rp.ankle_errors(seed, 0)
+        print(f"k_c {k_c:.4f} drum °/N·m: ankle error before learning {before.mean():.3f}°, "
+              f"last 30 s {last.mean():.3f}° (seed {seed})", flush=True)
+    rp._walking_tests = trials
+    return 0
+
+
 def verdict(ok: bool) -> str:
     return "held" if ok else "FAILED"
 
@@ -64,9 +81,14 @@ def main() -> int:
     ap.add_argument("--rig", default=None, metavar="RIG.yaml", help="a simulated rig file (backend: sim, sim: section)")
     ap.add_argument("--k-c", type=float, default=None, metavar="DEG_PER_NM",
                     help="k_c of Eq. 1 for that rig (teleop identify prints it); default: the protocols'")
+    ap.add_argument("--k-c-sweep", default="", metavar="K1,K2,...",
+                    help="instead of R1-R7: day-2 trial 0's ankle error before learning and in the last 30 s "
+                         "for each k_c (seed: the first of --seeds)")
     a = ap.parse_args()
     if a.rig:
         on_rig(a.rig, a.k_c)
+    if a.k_c_sweep:
+        return k_c_sweep([float(k) for k in a.k_c_sweep.split(",")], int(a.seeds.split(",")[0]))
     print(f"hot path: {app.compiled.use_fresh_build()[1]}; trials {rp.DURATION_S:g} s")
     t0 = time.perf_counter()
     n_day2 = len(rp._walking_tests("day2_position_control.yaml"))
