@@ -25,6 +25,7 @@ from app.analysis.cable import estimate_k_c
 from app.analysis.command import run_analysis
 from app.core.params import DeviceParams
 from app.devices.sim.params import SimParams
+from tests.benchtop.cable_by_hand import by_hand_slope_deg_per_nm
 
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = (1, 2, 3)
@@ -80,23 +81,6 @@ def _steady(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             np.array([psi[r].mean(axis=0) for r in rows]))
 
 
-def _by_hand_slope_deg_per_nm(known_nm: np.ndarray) -> float:
-    """The slope dy/dτ that cable, drive, bedding and conduit friction give over the test's steps,
-    from the physical parameters alone: per step, y = τ·(r_d/r_pm)/(k·r_d²) (EA 4e5 N at r_d 5 cm:
-    17.45 N·m/°) + C_s·τ + (r_d/r_pm)·s_b·(1 − e^{−τ/τ_b}) ± (r_d/r_pm)·(μβ·τ/k + play/2 where the
-    cable is slack), + on a loading step (the drive point trails the drum), − on an unloading one;
-    then the least-squares slope over the steps."""
-    p, dev = SimParams().prosthesis, DeviceParams()
-    g = dev.digit_radius_m / dev.motor_drum_radius_m
-    k_digit = p.cable_stiffness_n_per_m * dev.digit_radius_m ** 2 * math.pi / 180.0
-    tau = known_nm
-    sign = np.sign(np.diff(tau, prepend=0.0))
-    band = p.bowden_capstan_mu_beta * tau / k_digit + 0.5 * p.bowden_play_deg * np.clip(1.0 - tau / p.bowden_play_taut_nm, 0, 1)
-    y = (g / k_digit + p.drive_static_compliance_deg_per_nm) * tau + g * (
-        p.cable_bedding_stretch_deg * (1.0 - np.exp(-tau / p.cable_bedding_torque_nm)) + sign * band)
-    return float(np.polyfit(tau, y, 1)[0])
-
-
 def test_by_hand_the_cable_alone_would_give_0_1146() -> None:
     # 2 / (4e5 N/m · 0.05² m² · π/180) = 2 / 17.453 = 0.11459 drum °/N·m: the oracle the old default copied
     p, dev = SimParams().prosthesis, DeviceParams()
@@ -109,7 +93,7 @@ def test_the_known_torque_slope_matches_the_physics_worked_out_by_hand(seed: int
     _, path = cable_run(seed)
     known, cmd, psi = _steady(path)
     y = cmd - DeviceParams().drum_per_digit * psi
-    by_hand = _by_hand_slope_deg_per_nm(known)
+    by_hand = by_hand_slope_deg_per_nm(known)
     for i in range(3):
         slope = float(np.polyfit(known, y[:, i], 1)[0])
         assert slope == pytest.approx(by_hand, rel=0.08)  # measured: 5 % above (0.145 vs 0.138), unexplained

@@ -25,7 +25,6 @@ import pytest
 
 from app.analysis.command import run_analysis
 from app.cli import main
-from app.core.params import DeviceParams
 from app.devices.sim.params import SimParams
 from app.recording.reader import read_column
 from app.recording.schema import FIELD_INDEX
@@ -33,6 +32,7 @@ from app.runtime.control.api import ControlStatus, StartTrial
 from app.runtime.setup import SessionSetup, open_recorder, resolve
 from app.runtime.stream import TrialEnd
 from app.ui.main import make_link
+from tests.benchtop.cable_by_hand import by_hand_slope_deg_per_nm
 
 ROOT = Path(__file__).resolve().parents[2]
 ACCURACY = ROOT / "protocols" / "benchtop_ankle_torque_accuracy.yaml"
@@ -154,18 +154,9 @@ def test_the_draws_of_the_seed_are_the_same_on_either_rig():
 
 
 def _by_hand_k_c(k_n_per_m: float, steps_nm: np.ndarray) -> float:
-    """The loaded-cable slope from the physical parameters alone (the model of
-    tests/benchtop/test_kc_identification.py): per step y = (r_d/r_pm)/(k·r_d²)·τ + C_s·τ + (r_d/r_pm)·
-    (s_b·(1 − e^{−τ/τ_b}) ± (μβ·τ/(k·r_d²) + play/2 where the cable is slack)), least squares over the steps."""
-    p, dev = SimParams().prosthesis, DeviceParams()
-    g = dev.digit_radius_m / dev.motor_drum_radius_m
-    k_digit = k_n_per_m * dev.digit_radius_m ** 2 * math.pi / 180.0
-    tau = steps_nm
-    sign = np.sign(np.diff(tau, prepend=0.0))
-    band = p.bowden_capstan_mu_beta * tau / k_digit + 0.5 * p.bowden_play_deg * np.clip(1.0 - tau / p.bowden_play_taut_nm, 0, 1)
-    y = (g / k_digit + p.drive_static_compliance_deg_per_nm) * tau + g * (
-        p.cable_bedding_stretch_deg * (1.0 - np.exp(-tau / p.cable_bedding_torque_nm)) + sign * band)
-    return float(np.polyfit(tau, y, 1)[0])
+    """The loaded-cable slope from the physical parameters alone, for a cable of `k_n_per_m`
+    (tests/benchtop/test_kc_identification.py's model)."""
+    return by_hand_slope_deg_per_nm(steps_nm, k_n_per_m)
 
 
 def _k_c_printed(path: Path) -> float:
