@@ -30,11 +30,26 @@ app.compiled.use_fresh_build()
 import numpy as np  # noqa: E402
 import test_rig_prereg as rp  # noqa: E402
 
+FILE_TRIALS = rp._walking_tests
+"""The test file's own trials (the protocols' k_c)."""
+
+
+def use_k_c(k_c: float) -> None:
+    """From now on the test file's trials run with this k_c of Eq. 1 (its cached errors dropped)."""
+    import dataclasses
+
+    def trials(protocol: str) -> list:
+        return [dataclasses.replace(t, gains=dataclasses.replace(t.gains, k_c_deg_per_nm=k_c))
+                for t in FILE_TRIALS(protocol)]
+
+    rp._walking_tests = trials
+    rp.ankle_errors.cache_clear()
+    rp.torque_errors.cache_clear()
+
 
 def on_rig(path: str, k_c: float | None) -> None:
     """Run the test file's trials on the rig file's simulated rig (and k_c): its simulate and its trials,
     wrapped; the predictions and measures are the file's own."""
-    import dataclasses
     import functools
 
     from app.devices.rig_file import load_rig
@@ -42,31 +57,20 @@ def on_rig(path: str, k_c: float | None) -> None:
     from app.devices.sim.params import SimParams
 
     rig = load_rig(path)
-    params = apply_sim_overrides(SimParams(), rig)
-    rp.simulate = functools.partial(rp.simulate, sim_params=params)
-    trials = rp._walking_tests
+    rp.simulate = functools.partial(rp.simulate, sim_params=apply_sim_overrides(SimParams(), rig))
     if k_c is not None:
-        def with_k_c(protocol: str) -> list:
-            return [dataclasses.replace(t, gains=dataclasses.replace(t.gains, k_c_deg_per_nm=k_c))
-                    for t in trials(protocol)]
-        rp._walking_tests = with_k_c
+        use_k_c(k_c)
     rp.BENCH_RIG = str(Path(path).resolve())
     print(f"rig {rig.name} ({path}): {dict(rig.sim_overrides)}; k_c {k_c if k_c is not None else 'as the protocols'}")
 
 
 def k_c_sweep(values: list[float], seed: int) -> int:
     """Day-2 testing trial 0 at each k_c: which k_c walking wants, against the one the benchtop gave."""
-    import dataclasses
-
-    trials = rp._walking_tests
     for k_c in values:
-        rp._walking_tests = lambda protocol, k=k_c: [  # noqa: E731 - the file's trials with this k_c
-            dataclasses.replace(t, gains=dataclasses.replace(t.gains, k_c_deg_per_nm=k)) for t in trials(protocol)]
-        rp.ankle_errors.cache_clear()
+        use_k_c(k_c)
         before, last = rp.ankle_errors(seed, 0)
         print(f"k_c {k_c:.4f} drum °/N·m: ankle error before learning {before.mean():.3f}°, "
               f"last 30 s {last.mean():.3f}° (seed {seed})", flush=True)
-    rp._walking_tests = trials
     return 0
 
 

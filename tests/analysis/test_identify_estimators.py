@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.analysis.identify.cable import band_sequence, fit_cable
+from app.analysis.identify.cable import band_at_steps, fit_cable
 from app.analysis.identify.gauges import fit_gauges, play_sequence
 from app.analysis.identify.servo import servo_response
 from app.analysis.identify.steps import StepMeans
@@ -22,8 +22,8 @@ def test_the_play_operator_reads_low_loading_and_high_unloading():
 
 
 def test_the_band_follows_the_pay_out_until_it_meets_the_edge():
-    du = np.array([0.0, 1.0, -0.1, -1.0])
-    d = band_sequence(du, np.array([0.0, 10.0, 10.0, 10.0]), c=0.05, mu_beta=0.2, half_play=0.2, taut_nm=5.0)
+    u = [0.0, 1.0, 0.9, -0.1]  # pay-out steps of +1, −0.1, −1
+    d = band_at_steps(u, [0.0, 10.0, 10.0, 10.0], [0, 1, 2, 3], c=0.05, mu_beta=0.2, half_play=0.2, taut_nm=5.0)
     w = 0.2 * 0.05 * 10.0  # 0.1: at 10 N·m the play is taken up, the capstan band is μβ·c·τ
     assert d == pytest.approx([0.0, w, w - 0.1, -w])
 
@@ -61,10 +61,9 @@ def test_the_cable_fit_recovers_a_cable_written_out_step_by_step():
     theta = np.outer(LOADS, [0.15, 0.16, 0.14]) + 53.0
     cmd = theta + cs * LOADS[:, None]
     u = theta / drum_per_digit
-    du = np.diff(u, axis=0, prepend=u[:1])
     psi = np.empty_like(u)
     for i in range(3):
-        d = band_sequence(du[:, i], LOADS, c, mb, hp, taut)
+        d = band_at_steps(u[:, i].tolist(), LOADS.tolist(), list(range(len(LOADS))), c, mb, hp, taut)
         psi[:, i] = u[:, i] - d - c * LOADS - sb * (1 - np.exp(-LOADS / tb)) + psi0[i] - u[0, i]
     steps = _steps(LOADS, {"benchtop_measured": LOADS, "motor_angle_cmd_deg": cmd, "motor_angle_deg": theta,
                            "digit_angle_deg": psi, "digit_torque_nm": np.outer(LOADS, [1, 1, 1])})
@@ -116,12 +115,11 @@ def test_teleop_identify_names_the_tests_to_record_when_a_file_has_none_it_uses(
 def test_the_band_runs_along_the_path_so_a_drive_that_overshoots_ends_inside_it():
     """The drum moved 0.3° and back to 0.25° on the way to a step: along the path the band's state ends
     at w − 0.05 = 0.05; the step ends alone (0 → 0.25) would put it on the edge, 0.1."""
-    from app.analysis.identify.cable import band_at_steps
+
 
     tau = [10.0, 10.0, 10.0]
     along = band_at_steps([0.0, 0.3, 0.25], tau, [0, 2], c=0.05, mu_beta=0.2, half_play=0.0, taut_nm=5.0)
-    ends = band_sequence(np.array([0.0, 0.25]), np.array([10.0, 10.0]), c=0.05, mu_beta=0.2, half_play=0.0,
-                         taut_nm=5.0)
+    ends = band_at_steps([0.0, 0.25], [10.0, 10.0], [0, 1], c=0.05, mu_beta=0.2, half_play=0.0, taut_nm=5.0)
     assert along == pytest.approx([0.0, 0.05])
     assert ends == pytest.approx([0.0, 0.1])
 

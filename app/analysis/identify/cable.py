@@ -51,19 +51,6 @@ class CableFit:
     """ψ0 per file and digit (the calibration pose the fit found), for drawing the fit."""
 
 
-def band_sequence(du: np.ndarray, load_nm: np.ndarray, c: float, mu_beta: float, half_play: float,
-                  taut_nm: float) -> np.ndarray:
-    """D_k over the steps: the drive point's lag behind the pay-out, clamped to ±w_k."""
-    out = np.empty_like(load_nm)
-    d = 0.0
-    for k in range(len(load_nm)):
-        tau = load_nm[k]
-        w = mu_beta * c * tau + half_play * max(0.0, 1.0 - tau / taut_nm)
-        d = min(max(d + du[k], -w), w)
-        out[k] = d
-    return out
-
-
 def _band_path(s: StepMeans, drum_per_digit: float) -> tuple[list[list[float]], list[float], list[int]]:
     """(u per digit, τ, the index of each step) along the recorded path, or along the step means."""
     src = s.path if s.path is not None else {**s.means, "step_index": np.arange(len(s.values))}
@@ -74,9 +61,9 @@ def _band_path(s: StepMeans, drum_per_digit: float) -> tuple[list[list[float]], 
 
 def band_at_steps(u: list[float], tau: list[float], steps: list[int], c: float, mu_beta: float, half_play: float,
                   taut_nm: float) -> np.ndarray:
-    """D at each step's index, the band run along the whole path (u, τ: one digit's, plain lists)."""
-    at = np.empty(len(steps))
-    want = dict.fromkeys(steps)
+    """D at each step's index, the band run along the whole path (u, τ: one digit's, plain lists) from D = 0:
+    D ← clamp(D + Δu, −w, w), w = μβ·c·τ + h_p·max(0, 1 − τ/τ_t)."""
+    out = np.empty(len(u))
     d = 0.0
     prev = u[0]
     a = mu_beta * c
@@ -91,11 +78,8 @@ def band_at_steps(u: list[float], tau: list[float], steps: list[int], c: float, 
             d = w
         elif d < -w:
             d = -w
-        if k in want:
-            want[k] = d
-    for j, k in enumerate(steps):
-        at[j] = want[k]
-    return at
+        out[k] = d
+    return out[steps]
 
 
 def model_z(fit: CableFit, steps: StepMeans, file_index: int, drum_per_digit: float) -> np.ndarray:
